@@ -1,0 +1,116 @@
+"""The boundary interface (DESIGN step 8).
+
+A rule is an object made from the scene for the faces that carry it; once per step, after the
+integration, its `apply(ctx)` reads the state and the pair-pass results through a `StepContext`
+and asks the context to delete or add particles. The context keeps indices stable during the
+stage (deletions are marked and applied once at the end; additions are appended), counts
+events per face for the log, and enforces the fluid cap of the inflow rules.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..particles import AIR, FLAME, NO_FACE, WALL, Particles
+from ..scene.schema import FACE_NAMES
+
+
+@dataclass
+class StepEvents:
+    """Per-step event counts, written to the log."""
+
+    outflow: np.ndarray = field(default_factory=lambda: np.zeros(6, np.int64))
+    inflow: np.ndarray = field(default_factory=lambda: np.zeros(6, np.int64))
+    wall_corrections: int = 0
+
+    def add(self, other: "StepEvents") -> None:
+        self.outflow += other.outflow
+        self.inflow += other.inflow
+        self.wall_corrections += other.wall_corrections
+
+
+class StepContext:
+    """What a boundary rule sees and may change during one step's boundary stage."""
+
+    def __init__(self, particles: Particles, pair, box, rng: np.random.Generator,
+                 n_air_init: int, r_air: float, air_mass: float, T_a: float, time: float, dt: float):
+        self.particles = particles
+        self.pair = pair  # rows [0, n_start) hold this step's pair-pass results
+        self.box = np.asarray(box, np.float64)
+        self.rng = rng
+        self.n_air_init = n_air_init
+        self.r_air = r_air
+        self.air_mass = air_mass
+        self.T_a = T_a
+        self.time = time
+        self.dt = dt
+        self.n_start = particles.n
+        self.doomed = np.zeros(particles.n, bool)
+        self.events = StepEvents()
+        kind = particles.kind
+        self.n_fluid = int(np.count_nonzero(kind != WALL))  # pending included
+
+    # -- queries ----------------------------------------------------------------------------
+    def alive_fluid(self) -> np.ndarray:
+        """Mask over rows [0, n_start): fluid not yet deleted this step."""
+        p = self.particles
+        return (p.kind[: self.n_start] != WALL) & ~self.doomed
+
+    def room(self) -> int:
+        """How many more fluid particles the cap `N_fluid + N_pending <= N_air_init` allows."""
+        return max(0, self.n_air_init - self.n_fluid)
+
+    # -- changes ----------------------------------------------------------------------------
+    def delete(self, rows: np.ndarray, face: int | None = None, count_outflow: bool = True) -> None:
+        rows = np.asarray(rows, np.int64)
+        rows = rows[~self.doomed[rows]]
+        if len(rows) == 0:
+            return
+        self.doomed[rows] = True
+        self.n_fluid -= int(np.count_nonzero(self.particles.kind[rows] != WALL))
+        if face is not None and count_outflow:
+            self.events.outflow[face] += len(rows)
+
+    def add_inflow(self, face: int, position, velocity, temperature=None) -> slice:
+        """Append pending inflow air particles entering through `face` (§4.4)."""
+        position = np.asarray(position, np.float64).reshape(-1, 3)
+        m = len(position)
+        T = self.T_a if temperature is None else temperature
+        rows = self.particles.add(position, velocity=velocity, temperature=T, mass=self.air_mass,
+                                  radius=self.r_air, kind=AIR, pending=True, inflow_face=face)
+        if self.particles.n > len(self.doomed):
+            grown = np.zeros(self.particles.n, bool)
+            grown[: len(self.doomed)] = self.doomed
+            self.doomed = grown
+        self.n_fluid += m
+        self.events.inflow[face] += m
+        return rows
+
+    def finish(self) -> None:
+        """Apply the deletions marked during the stage."""
+        self.particles.remove(self.doomed[: self.particles.n])
+
+
+class BoundaryRule:
+    """Base class: one rule for the faces that carry it. Subclasses set `name` and `order`
+    (rules run by ascending order: wall safety, outflow and periodic re-entry, fixed inflow,
+    upwind inflow) and implement `apply`."""
+
+    name = "rule"
+    order = 0
+
+    def __init__(self, faces: list[int], scene, lattice):
+        self.faces = list(faces)
+        self.scene = scene
+        self.lattice = lattice
+
+    def apply(self, ctx: StepContext) -> None:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def describe(self) -> str:
+        return f"{self.name} on {', '.join(FACE_NAMES[f] for f in self.faces)}"
+
+
+__all__ = ["AIR", "FLAME", "NO_FACE", "WALL", "BoundaryRule", "StepContext", "StepEvents"]

@@ -1,0 +1,31 @@
+"""Wall faces (§4.5): one layer of wall particles on the face (placed by `kazakami.lattice`).
+
+**[choice, safety]** A fluid particle that still crosses a wall plane is put back on it and its
+normal velocity reflected; these events are counted as `wall_corrections` in the log.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import WALL, BoundaryRule, StepContext
+from .faces import signed_distance
+
+
+class WallSafety(BoundaryRule):
+    name = "wall"
+    order = 0
+
+    def apply(self, ctx: StepContext) -> None:
+        p = ctx.particles
+        fluid = p.kind != WALL
+        for face in self.faces:
+            axis = face // 2
+            crossed = np.flatnonzero(fluid & (signed_distance(p.position, face, ctx.box) < 0.0))
+            if len(crossed) == 0:
+                continue
+            p.position[crossed, axis] = 0.0 if face % 2 == 0 else ctx.box[axis]
+            v = p.velocity[crossed, axis]
+            outward = v < 0.0 if face % 2 == 0 else v > 0.0
+            p.velocity[crossed, axis] = np.where(outward, -v, v)
+            ctx.events.wall_corrections += len(crossed)

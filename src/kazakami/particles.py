@@ -1,0 +1,137 @@
+"""The particle state: one struct of numpy arrays with spare capacity (DESIGN "The state").
+
+Air, flame and wall particles share the arrays so that the pair pass treats walls as
+neighbours like any other. Rows `[0, n)` are live. Adding appends into spare rows (growing by a
+factor when needed, up to a hard limit that raises `CapacityError`); deleting compacts in
+order, so runs stay deterministic. Ids come from a counter and are never reused.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+AIR, FLAME, WALL = 0, 1, 2
+KIND_NAMES = {AIR: "air", FLAME: "flame", WALL: "wall"}
+NO_FACE = -1
+
+# name -> (dtype, trailing shape); the order is the checkpoint's order too
+FIELDS = {
+    "position": (np.float64, (3,)),
+    "velocity": (np.float64, (3,)),
+    "temperature": (np.float64, ()),
+    "mass": (np.float64, ()),
+    "radius": (np.float64, ()),
+    "kind": (np.uint8, ()),
+    "id": (np.int64, ()),
+    "pending": (np.bool_, ()),
+    "inflow_face": (np.int8, ()),  # face a pending inflow particle enters through
+}
+
+
+class CapacityError(RuntimeError):
+    """More particles than the configured hard limit."""
+
+
+class Particles:
+    """Struct-of-arrays particle storage. Field views (`p.position`, ...) cover live rows only."""
+
+    def __init__(self, capacity: int = 1024, max_capacity: int = 200_000_000, growth: float = 1.5):
+        self.max_capacity = int(max_capacity)
+        self.growth = float(growth)
+        self.n = 0
+        self.next_id = 0
+        self._data = {name: np.zeros((int(capacity), *shape), dtype) for name, (dtype, shape) in FIELDS.items()}
+        self._data["inflow_face"][:] = NO_FACE
+
+    # -- access -------------------------------------------------------------------------
+    @property
+    def capacity(self) -> int:
+        return len(self._data["id"])
+
+    def __len__(self) -> int:
+        return self.n
+
+    def __getattr__(self, name):
+        data = self.__dict__.get("_data")
+        if data is not None and name in data:
+            return data[name][: self.n]
+        raise AttributeError(name)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Live views of every field."""
+        return {name: a[: self.n] for name, a in self._data.items()}
+
+    def count(self, kind: int, pending: bool | None = None) -> int:
+        sel = self.kind == kind
+        if pending is not None:
+            sel &= self.pending == pending
+        return int(np.count_nonzero(sel))
+
+    # -- changes --------------------------------------------------------------------------
+    def reserve(self, capacity: int) -> None:
+        """Make room for at least `capacity` particles (raises `CapacityError` past the limit)."""
+        if capacity <= self.capacity:
+            return
+        if capacity > self.max_capacity:
+            raise CapacityError(
+                f"{capacity:,} particles requested but the limit is {self.max_capacity:,}; "
+                "raise Particles.max_capacity or make the scene smaller"
+            )
+        new = min(self.max_capacity, max(capacity, int(self.capacity * self.growth) + 1))
+        for name, a in self._data.items():
+            grown = np.zeros((new, *a.shape[1:]), a.dtype)
+            grown[: self.n] = a[: self.n]
+            if name == "inflow_face":
+                grown[self.n:] = NO_FACE
+            self._data[name] = grown
+
+    def add(self, position, velocity=0.0, temperature=288.0, mass=0.025, radius=0.0,
+            kind=AIR, pending=False, inflow_face=NO_FACE) -> slice:
+        """Append particles (scalars broadcast); returns the slice of the new rows."""
+        position = np.asarray(position, dtype=np.float64).reshape(-1, 3)
+        m = len(position)
+        self.reserve(self.n + m)
+        rows = slice(self.n, self.n + m)
+        values = dict(position=position, velocity=velocity, temperature=temperature, mass=mass,
+                      radius=radius, kind=kind, pending=pending, inflow_face=inflow_face)
+        for name, v in values.items():
+            self._data[name][rows] = v
+        self._data["id"][rows] = np.arange(self.next_id, self.next_id + m)
+        self.next_id += m
+        self.n += m
+        return rows
+
+    def remove(self, doomed: np.ndarray) -> int:
+        """Delete the live rows where `doomed` is True, keeping the others' order."""
+        doomed = np.asarray(doomed, dtype=bool)
+        k = int(np.count_nonzero(doomed))
+        if k == 0:
+            return 0
+        keep = np.flatnonzero(~doomed)
+        for a in self._data.values():
+            a[: len(keep)] = a[keep]
+        self.n = len(keep)
+        self._data["inflow_face"][self.n: self.n + k] = NO_FACE
+        return k
+
+    def permute(self, order: np.ndarray) -> None:
+        """Reorder live rows: row i becomes old row `order[i]` (cell sorting)."""
+        for a in self._data.values():
+            a[: self.n] = a[order]
+
+    # -- checkpoints ----------------------------------------------------------------------
+    def state(self) -> dict[str, np.ndarray]:
+        """Full-precision copy of the live state, for checkpoints."""
+        out = {name: a[: self.n].copy() for name, a in self._data.items()}
+        out["next_id"] = np.int64(self.next_id)
+        return out
+
+    @classmethod
+    def from_state(cls, state: dict, max_capacity: int = 200_000_000) -> "Particles":
+        n = len(state["id"])
+        p = cls(capacity=max(1024, int(n * 1.25)), max_capacity=max_capacity)
+        for name in FIELDS:
+            p._data[name][:n] = state[name]
+        p.n = n
+        p.next_id = int(state["next_id"])
+        return p

@@ -1,0 +1,210 @@
+"""Reading scene files: TOML in, a validated `Scene` out, or one clear message per problem."""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+import pydantic
+
+from .schema import SETTINGS, Scene
+
+BUILTIN_PACKAGE = "kazakami.scene.builtin"
+
+
+class SceneError(ValueError):
+    """A scene that cannot be used; `problems` holds one message per problem."""
+
+    def __init__(self, problems: Iterable[str], source: str = "scene"):
+        self.problems = list(problems)
+        self.source = source
+        super().__init__(f"{source}: " + "; ".join(self.problems))
+
+    def __str__(self) -> str:
+        lines = [f"{self.source}: {len(self.problems)} problem(s):"]
+        lines += [f"  {p}" for p in self.problems]
+        return "\n".join(lines)
+
+
+# ----------------------------------------------------------------------------- built-ins
+def builtin_names() -> list[str]:
+    """Names of the scenes shipped with kazakami."""
+    files = resources.files(BUILTIN_PACKAGE).iterdir()
+    return sorted(f.name[:-5] for f in files if f.name.endswith(".toml"))
+
+
+def _builtin_text(name: str) -> str | None:
+    f = resources.files(BUILTIN_PACKAGE) / f"{name}.toml"
+    return f.read_text() if f.is_file() else None
+
+
+def _resolve_source(path_or_name: str | Path) -> tuple[dict, str]:
+    """Raw TOML dict and a label for messages; `NAME-SETTING` selects a paper setting."""
+    label = str(path_or_name)
+    p = Path(path_or_name)
+    if p.suffix == ".toml" or p.exists() or "/" in label:
+        if not p.is_file():
+            raise SceneError([f"no such scene file: {p}"], label)
+        text = p.read_text()
+        return _parse(text, label), label
+    text = _builtin_text(label)
+    setting = None
+    if text is None and "-" in label:
+        base, _, setting = label.rpartition("-")
+        if setting in SETTINGS:
+            text = _builtin_text(base)
+    if text is None:
+        raise SceneError(
+            [f"no scene file or built-in scene named {label!r}; built-in scenes: "
+             + ", ".join(builtin_names()) + " (each also as NAME-inflow, NAME-periodic, NAME-upwind)"],
+            label,
+        )
+    raw = _parse(text, f"built-in scene {label}")
+    if setting is not None:
+        raw.setdefault("boundary", {})["setting"] = setting
+        raw.setdefault("scene", {})["name"] = label
+    return raw, f"built-in scene {label}"
+
+
+def _parse(text: str, label: str) -> dict:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError([f"TOML syntax error: {exc}"], label) from None
+
+
+# ----------------------------------------------------------------------------- overrides
+_INDEX = re.compile(r"^([A-Za-z_][\w-]*)\[(\d+)\]$")
+
+
+def parse_override(text: str) -> tuple[list[str | int], Any]:
+    """`section.key=value` (value in TOML syntax, bare words as strings) -> (path, value).
+
+    List entries are addressed as `explosion[0].count=100` or `explosion.0.count=100`.
+    """
+    if "=" not in text:
+        raise SceneError([f"--set {text!r}: expected section.key=value"], "command line")
+    key, _, value = text.partition("=")
+    path: list[str | int] = []
+    for part in key.strip().split("."):
+        m = _INDEX.match(part)
+        if m:
+            path += [m.group(1), int(m.group(2))]
+        elif part.isdigit():
+            path.append(int(part))
+        elif part:
+            path.append(part.strip('"'))
+        else:
+            raise SceneError([f"--set {text!r}: empty key in {key!r}"], "command line")
+    try:
+        parsed = tomllib.loads(f"v = {value.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        parsed = value.strip()
+    return path, parsed
+
+
+def apply_overrides(raw: dict, overrides: Iterable[str] | Mapping[str, Any]) -> dict:
+    """Set each override into the raw scene dict (in place) and return it."""
+    if isinstance(overrides, Mapping):
+        items = [([*_split(k)], v) for k, v in overrides.items()]
+    else:
+        items = [parse_override(o) for o in overrides]
+    for path, value in items:
+        node: Any = raw
+        for i, part in enumerate(path[:-1]):
+            nxt = path[i + 1]
+            if isinstance(part, int):
+                if not isinstance(node, list) or part >= len(node):
+                    raise SceneError([f"--set {_dotted(path)}: no entry [{part}] "
+                                      f"(there are {len(node) if isinstance(node, list) else 0})"],
+                                     "command line")
+                node = node[part]
+            else:
+                node = node.setdefault(part, [] if isinstance(nxt, int) else {})
+        last = path[-1]
+        if isinstance(last, int):
+            if not isinstance(node, list) or last >= len(node):
+                raise SceneError([f"--set {_dotted(path)}: no entry [{last}]"], "command line")
+        node[last] = value
+    return raw
+
+
+def _split(key: str) -> list[str | int]:
+    return parse_override(f"{key}=0")[0]
+
+
+def _dotted(path) -> str:
+    out = ""
+    for p in path:
+        out += f"[{p}]" if isinstance(p, int) else (("." if out else "") + str(p))
+    return out
+
+
+# ----------------------------------------------------------------------------- validation
+def _format_error(err: dict) -> str:
+    loc = _dotted([p for p in err["loc"] if p not in ("function-before[_face(), Face]",)])
+    kind = err["type"]
+    ctx = err.get("ctx") or {}
+    if kind == "extra_forbidden":
+        return f"{loc}: unknown key"
+    if kind == "missing":
+        return f"{loc}: required key is missing"
+    if kind == "literal_error":
+        return f"{loc}: expected one of {ctx.get('expected')}, got {err.get('input')!r}"
+    if kind == "value_error":
+        msg = str(ctx.get("error", err["msg"]))
+        return f"{loc}: {msg}" if loc else msg
+    if kind in ("greater_than", "greater_than_equal", "less_than"):
+        return f"{loc}: {err['msg'].lower()}, got {err.get('input')!r}"
+    return f"{loc}: {err['msg'].lower()}, got {err.get('input')!r}"
+
+
+def _known_keys(model: type[pydantic.BaseModel]) -> list[str]:
+    return [f.alias or name for name, f in model.model_fields.items()]
+
+
+def _unknown_key_hint(raw: dict, loc: tuple) -> str:
+    """The valid keys at the place an unknown key was found."""
+    model: Any = Scene
+    for part in loc[:-1]:
+        if isinstance(part, int):
+            continue
+        field = next((f for n, f in model.model_fields.items() if (f.alias or n) == part), None)
+        if field is None:
+            return ""
+        ann = field.annotation
+        sub = getattr(ann, "__args__", None)
+        candidates = [ann, *(sub or [])]
+        model = next((c for c in candidates if isinstance(c, type) and issubclass(c, pydantic.BaseModel)), None)
+        if model is None:
+            return ""
+    return "; valid keys: " + ", ".join(_known_keys(model))
+
+
+def validate_scene(raw: dict, label: str = "scene") -> Scene:
+    """Validate a raw TOML dict into a `Scene` or raise `SceneError` listing every problem."""
+    try:
+        return Scene.model_validate(raw)
+    except pydantic.ValidationError as exc:
+        problems = []
+        for err in exc.errors():
+            err = dict(err)
+            err["loc"] = tuple(p for p in err["loc"] if not str(p).startswith("function-"))
+            msg = _format_error(err)
+            if err["type"] == "extra_forbidden":
+                msg += _unknown_key_hint(raw, err["loc"])
+            problems.append(msg)
+        raise SceneError(problems, label) from None
+
+
+def load_scene(path_or_name: str | Path, overrides: Iterable[str] | Mapping[str, Any] = ()) -> Scene:
+    """Load a scene from a TOML path or a built-in name, apply `--set` style overrides, validate.
+
+    >>> scene = load_scene("demo", overrides=["scene.duration=1.0"])
+    """
+    raw, label = _resolve_source(path_or_name)
+    apply_overrides(raw, overrides)
+    return validate_scene(raw, label)

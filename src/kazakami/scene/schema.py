@@ -1,0 +1,260 @@
+"""The scene file schema (SPEC §7): one pydantic model per TOML table.
+
+Every key has the paper's default (§6.2) and its meaning beside it, so this file is the
+reference for scene keys. Unknown keys and bad values are errors that name the key path.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal, Optional
+
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    model_validator,
+)
+
+from ..render.settings import RenderSettings
+
+SCHEMA_VERSION = 1
+FACE_NAMES = ("x-", "x+", "y-", "y+", "z-", "z+")
+PARTNER = {"x-": "x+", "x+": "x-", "y-": "y+", "y+": "y-", "z-": "z+", "z+": "z-"}
+
+
+def _vec3(value):
+    """Accept exactly three numbers (the error names what came instead)."""
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__"):
+        raise ValueError(f"expected 3 numbers, got {type(value).__name__} {value!r}")
+    if len(value) != 3:
+        raise ValueError(f"expected 3 numbers, got {len(value)}")
+    out = []
+    for v in value:
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ValueError(f"expected 3 numbers, got {v!r} among them")
+        out.append(float(v))
+    return tuple(out)
+
+
+Vec3 = Annotated[tuple[float, float, float], BeforeValidator(_vec3)]
+Positive = Annotated[float, Field(gt=0)]
+NonNegative = Annotated[float, Field(ge=0)]
+
+
+class _Table(BaseModel):
+    model_config = ConfigDict(extra="forbid", validate_default=True)
+
+
+class SceneInfo(_Table):
+    """`[scene]`: what the run is and how long it lasts."""
+
+    name: str = "untitled"
+    description: str = ""
+    duration: Positive = 10.0  # simulated seconds
+    fps: Positive = 30.0  # output frames per simulated second
+    seed: int = 1  # seeds settle, explosions and inflow: same seed, same run
+
+
+class Domain(_Table):
+    """`[domain]`: the box [0, Lx] x [0, Ly] x [0, Lz], rounded to whole spacings (§4.2)."""
+
+    size: Vec3
+
+    @model_validator(mode="after")
+    def _positive(self):
+        for axis, v in zip("xyz", self.size):
+            if v <= 0:
+                raise ValueError(f"size: every length must be > 0, got {axis} = {v}")
+        return self
+
+
+class Air(_Table):
+    """`[air]`: the ambient gas and its initial state (§3, §4.2)."""
+
+    mass: Positive = 0.025  # m_air
+    temperature: Positive = 288.0  # T_a
+    spacing_factor: Annotated[float, Field(gt=0, lt=1)] = 0.8  # c_dis: spacing 2 r_air c_dis
+    velocity: Vec3 = (0.0, 0.0, 0.0)  # initial wind, applied after the settle
+    settle: Literal["fire", "none"] = "fire"  # [choice] quiet disordered packing first (§4)
+    settle_tolerance: Positive = 0.01  # stop FIRE below this largest acceleration
+    perturbation: NonNegative = 1e-3  # seeded displacement before the settle, in spacings
+
+
+class Model(_Table):
+    """`[model]`: the explosion model of Takeshita et al. (§3, eq. 6–12)."""
+
+    k: Positive = 0.003  # V = k m T (eq. 7)
+    c_vis: NonNegative = 0.1  # viscosity (eq. 6)
+    c_int: Positive = 15.0  # repulsion (eq. 9)
+    c_buo: float = 0.5  # buoyancy (eq. 10); 0 in Fig. 9
+    c_con: NonNegative = 0.5  # conduction (eq. 11)
+    c_rad: NonNegative = 1000.0  # radiation (eq. 12)
+    gravity: NonNegative = 9.8
+    weight: Literal["linear", "mps"] = "linear"  # [choice] eq. 5 is lost
+
+
+class Time(_Table):
+    """`[time]`: adaptive step limits (SPEC §3)."""
+
+    dt_max: Positive = 1.0 / 60.0
+    cfl: Positive = 0.5  # dt <= cfl r_air / v_max
+    c_acc: Positive = 0.5  # dt <= c_acc sqrt(r_air / a_max)
+    c_stiff: Positive = 1.0  # dt <= c_stiff min sqrt(m / K)
+
+
+class Face(_Table):
+    """One face entry: `"wall"`, `"outflow"`, `"periodic"` or a table with an inflow rule."""
+
+    type: Literal["wall", "outflow", "periodic"]
+    inflow: Optional[Literal["fixed", "upwind"]] = None
+
+    @model_validator(mode="after")
+    def _inflow_fits_type(self):
+        if self.inflow is not None and self.type == "wall":
+            raise ValueError("a wall face takes no inflow rule")
+        if self.inflow == "upwind" and self.type != "outflow":
+            raise ValueError('inflow = "upwind" needs type = "outflow"')
+        return self
+
+
+def _face(value):
+    if isinstance(value, str):
+        if value not in ("wall", "outflow", "periodic"):
+            raise ValueError(
+                f"expected \"wall\", \"outflow\", \"periodic\" or a table "
+                f"{{ type = ..., inflow = \"fixed\" | \"upwind\" }}, got {value!r}"
+            )
+        return {"type": value}
+    return value
+
+
+FaceEntry = Annotated[Face, BeforeValidator(_face)]
+
+# The paper's three settings (§6.1); the bottom is always a wall.
+SETTINGS = {
+    "inflow": {
+        "y-": Face(type="wall"),
+        "y+": Face(type="outflow"),
+        **{f: Face(type="outflow", inflow="fixed") for f in ("x-", "x+", "z-", "z+")},
+    },
+    "periodic": {
+        "y-": Face(type="wall"),
+        "y+": Face(type="outflow"),
+        **{f: Face(type="periodic", inflow="fixed") for f in ("x-", "x+", "z-", "z+")},
+    },
+    "upwind": {
+        "y-": Face(type="wall"),
+        **{f: Face(type="outflow", inflow="upwind") for f in ("y+", "x-", "x+", "z-", "z+")},
+    },
+}
+
+
+class Upwind(_Table):
+    """`[boundary.upwind]`: the upwind inflow rule (§5)."""
+
+    variant: Literal["smoothed", "paper"] = "smoothed"
+    c_near: Positive = 3.0  # candidates within c_near r of the face
+    c_dens: Positive = 1.2  # ... with number density below c_dens rho_0
+    v_min: NonNegative = 1.0  # ... moving inward faster than v_min
+
+
+class FixedInflow(_Table):
+    """`[boundary.inflow]`: fixed inflow (§6.1 setting 1)."""
+
+    speed: Positive = 1.0  # along the inward normal
+    tries: Annotated[int, Field(ge=1)] = 10  # [choice] positions tried to keep clear
+
+
+class Boundary(_Table):
+    """`[boundary]`: one entry per face, or `setting` for one of the paper's three (§6.1)."""
+
+    model_config = ConfigDict(extra="forbid", populate_by_name=True, validate_default=True)
+
+    setting: Literal["inflow", "periodic", "upwind"] = "upwind"
+    x_minus: Optional[FaceEntry] = Field(None, alias="x-")
+    x_plus: Optional[FaceEntry] = Field(None, alias="x+")
+    y_minus: Optional[FaceEntry] = Field(None, alias="y-")
+    y_plus: Optional[FaceEntry] = Field(None, alias="y+")
+    z_minus: Optional[FaceEntry] = Field(None, alias="z-")
+    z_plus: Optional[FaceEntry] = Field(None, alias="z+")
+    upwind: Upwind = Upwind()
+    inflow: FixedInflow = FixedInflow()
+
+    @property
+    def faces(self) -> dict[str, Face]:
+        """Face name -> rule: the setting's faces, overridden by explicit entries."""
+        explicit = {
+            "x-": self.x_minus, "x+": self.x_plus, "y-": self.y_minus,
+            "y+": self.y_plus, "z-": self.z_minus, "z+": self.z_plus,
+        }
+        base = SETTINGS[self.setting]
+        return {f: explicit[f] if explicit[f] is not None else base[f] for f in FACE_NAMES}
+
+    @model_validator(mode="after")
+    def _periodic_pairs(self):
+        faces = self.faces
+        for f, rule in faces.items():
+            if rule.type == "periodic" and faces[PARTNER[f]].type != "periodic":
+                raise ValueError(
+                    f"face {f!r} is periodic but its partner {PARTNER[f]!r} is "
+                    f"{faces[PARTNER[f]].type!r}: periodic faces come in pairs"
+                )
+        return self
+
+
+class Explosion(_Table):
+    """`[[explosion]]`: a flame source (§6) emitting uniformly in a ball over time."""
+
+    position: Vec3  # centre of the emission ball
+    radius: Positive = 1.0
+    start: NonNegative = 0.0
+    duration: Positive = 1.0
+    count: Annotated[int, Field(gt=0)] = 10000
+    temperature: Positive = 1800.0
+    mass: Positive = 0.025
+    velocity: Vec3 = (0.0, 0.0, 0.0)
+
+
+class Output(_Table):
+    """`[output]`: what a run writes besides frames and the log."""
+
+    checkpoint_every: Annotated[int, Field(ge=1)] = 10  # frames between checkpoints
+
+
+class Scene(_Table):
+    """A whole scene file."""
+
+    schema_version: Literal[1] = SCHEMA_VERSION
+    scene: SceneInfo = SceneInfo()
+    domain: Domain
+    air: Air = Air()
+    model: Model = Model()
+    time: Time = Time()
+    boundary: Boundary = Boundary()
+    explosion: list[Explosion] = []
+    output: Output = Output()
+    render: RenderSettings = RenderSettings()
+
+    @model_validator(mode="after")
+    def _explosions_inside(self):
+        for i, e in enumerate(self.explosion):
+            for axis, p, L in zip("xyz", e.position, self.domain.size):
+                if not 0.0 <= p <= L:
+                    raise ValueError(
+                        f"explosion[{i}].position: {axis} = {p} is outside the domain "
+                        f"[0, {L}]"
+                    )
+        return self
+
+    def to_toml_dict(self) -> dict:
+        """The resolved scene, every default filled in, in scene-file form."""
+        d = self.model_dump(mode="json", by_alias=True, exclude_none=True)
+        faces = {}
+        for name, rule in self.boundary.faces.items():
+            faces[name] = rule.type if rule.inflow is None else {"type": rule.type, "inflow": rule.inflow}
+        d["boundary"] = {"setting": self.boundary.setting, **faces,
+                         "upwind": d["boundary"]["upwind"], "inflow": d["boundary"]["inflow"]}
+        if not d["explosion"]:
+            del d["explosion"]
+        return d
