@@ -1,0 +1,117 @@
+"""Upwind inflow (§5), the paper's contribution: inflow placed by tracing particles back upwind.
+
+Derivation. Air that flows in through an open face came from outside, from upwind: a particle
+just inside the face that moves inward stands for the stream behind it. So every step:
+
+1. **Candidates**: non-pending fluid particles near the face (`|d_b| < c_near r_i`), where the
+   gas is thinning (`rho_i < c_dens rho_0`, so inflow fills holes and does not pile up), moving
+   inward faster than `v_min` (`u_n > v_min`).
+2. **Order**: all candidates of all faces, fastest first (`|u_i|`).
+3. **Back-trace**: `p = x_i - (u_i / |u_i|) s`, with `s = (d_b,i + r_new) |u_i| / u_n` so that
+   the new particle touches the face from outside (`d_b(p) = -r_new`); at least
+   `s = 2 r_i c_dis`. A `p` outside the face's rectangle is rejected **[choice]**.
+4. **Exclusion** (§5.3): `p` is rejected when a pending inflow particle (older, or made earlier
+   this step) lies within `2 r_i c_dis`.
+5. **Cap** (§5.3): stop once `N_fluid + N_pending` would exceed `N_air_init`.
+6. The new particle is pending inflow air with `u = u_i`, `T = T_i`, `m = m_air`.
+
+Variants (`[boundary.upwind] variant`):
+- `"paper"`: exactly the steps above.
+- `"smoothed"` (default, SPEC §5 [choice]): (a) the exclusion counts *any* particle (fluid,
+  pending or wall), and (b) the candidate's neighbour-averaged velocity (pair pass `u_avg`)
+  replaces `u_i` in the inward-speed test, the back-trace and the injected velocity. A
+  prototype showed the paper's rule acting as a ratchet in a steady wind (fastest-first cloning
+  of particles that are fast by noise); these two changes damp it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..physics.terms import radius_from_temperature, rest_density
+from .base import BoundaryRule, StepContext
+from .exclusion import accept
+from .faces import inside_rectangle, signed_distance
+
+
+def upwind_candidates(position, velocity, radius, density, eligible, face, box,
+                      c_near, c_dens, rho_0, v_min):
+    """Rows meeting all three candidate conditions of step 1 for `face`, and their `u_n`."""
+    axis = face // 2
+    sign = 1.0 if face % 2 == 0 else -1.0
+    d_b = signed_distance(position, face, box)
+    u_n = sign * velocity[:, axis]
+    ok = eligible & (np.abs(d_b) < c_near * radius) & (density < c_dens * rho_0) & (u_n > v_min)
+    rows = np.flatnonzero(ok)
+    return rows, d_b[rows], u_n[rows]
+
+
+def back_trace(x, u, d_b, u_n, r_source, r_new, c_dis):
+    """Step 3: the traced position `p = x - u/|u| s`, `s = max((d_b + r_new)|u|/u_n, 2 r c_dis)`.
+
+    Arrays: x, u (m,3); d_b, u_n, r_source, r_new (m,)."""
+    speed = np.linalg.norm(u, axis=1)
+    s = np.maximum((d_b + r_new) * speed / u_n, 2.0 * r_source * c_dis)
+    return x - u / speed[:, None] * s[:, None]
+
+
+class UpwindInflow(BoundaryRule):
+    name = "upwind"
+    order = 3
+
+    def __init__(self, faces, scene, lattice):
+        super().__init__(faces, scene, lattice)
+        self.cfg = scene.boundary.upwind
+        self.rho_0 = rest_density(scene.air.spacing_factor, scene.model.weight)
+
+    def apply(self, ctx: StepContext) -> None:
+        if ctx.room() <= 0:
+            return
+        p, cfg = ctx.particles, self.cfg
+        n = ctx.n_start
+        smoothed = cfg.variant == "smoothed"
+        vel = ctx.pair.u_avg[:n] if smoothed else p.velocity[:n]
+        eligible = ctx.alive_fluid() & ~p.pending[:n]
+        pos, radius = p.position[:n], p.radius[:n]
+        rows, faces, d_b, u_n = [], [], [], []
+        for face in self.faces:
+            r_, d_, un_ = upwind_candidates(pos, vel, radius, ctx.pair.density[:n], eligible,
+                                            face, ctx.box, cfg.c_near, cfg.c_dens, self.rho_0,
+                                            cfg.v_min)
+            rows.append(r_)
+            faces.append(np.full(len(r_), face))
+            d_b.append(d_)
+            u_n.append(un_)
+        rows = np.concatenate(rows)
+        if len(rows) == 0:
+            return
+        faces, d_b, u_n = np.concatenate(faces), np.concatenate(d_b), np.concatenate(u_n)
+        u = vel[rows]
+        order = np.argsort(-np.linalg.norm(u, axis=1), kind="stable")  # fastest first
+        rows, faces, d_b, u_n, u = rows[order], faces[order], d_b[order], u_n[order], u[order]
+        T = p.temperature[rows]
+        r_new = radius_from_temperature(ctx.air_mass, T, self.scene.model.k)
+        traced = back_trace(pos[rows], u, d_b, u_n, radius[rows], r_new,
+                            self.scene.air.spacing_factor)
+        inside = np.zeros(len(rows), bool)
+        for face in self.faces:
+            sel = faces == face
+            inside[sel] = inside_rectangle(traced[sel], face, ctx.box)
+        rows, faces, u, T, r_new, traced, src_r = (
+            a[inside] for a in (rows, faces, u, T, r_new, traced, radius[rows]))
+        if smoothed:
+            reach = (self.cfg.c_near + 4.0) * float(p.radius.max())
+            near = np.zeros(p.n, bool)
+            for face in self.faces:
+                near |= signed_distance(p.position, face, ctx.box) < reach
+            near &= ~ctx.doomed[: p.n]
+            obstacle_rows = np.flatnonzero(near)
+        else:
+            obstacle_rows = np.flatnonzero(p.pending)
+        ok = accept(traced, 2.0 * src_r * self.scene.air.spacing_factor, rows,
+                    p.position[obstacle_rows], obstacle_rows, ctx.room())
+        for face in self.faces:
+            sel = ok & (faces == face)
+            if sel.any():
+                new = ctx.add_inflow(face, traced[sel], u[sel], temperature=T[sel])
+                p.radius[new] = r_new[sel]

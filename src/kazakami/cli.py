@@ -1,0 +1,226 @@
+"""The `kazakami` command line: thin commands over the Python API.
+
+Exit status: 0 on success, 2 on bad input (scene, flags, output folder), 1 when a run fails,
+130 when a run was stopped with Ctrl-C (after writing a checkpoint).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from . import __version__
+from .scene import SceneError, builtin_names, load_scene
+
+BAD_INPUT, FAILURE, INTERRUPTED = 2, 1, 130
+BYTES_PER_PARTICLE = 260  # measured order of magnitude: state, pair results, sort buffers
+
+
+def _error(msg: str, status: int) -> int:
+    print(f"kazakami: error: {msg}", file=sys.stderr)
+    return status
+
+
+def _load(args) -> object:
+    overrides = list(args.set or [])
+    if getattr(args, "duration", None) is not None:
+        overrides.append(f"scene.duration={args.duration}")
+    return load_scene(args.scene, overrides=overrides)
+
+
+# ----------------------------------------------------------------------------- commands
+def cmd_run(args) -> int:
+    from .runner import OutputFolderError, prepare_output, resume_simulation
+    from .simulation import Simulation
+
+    try:
+        if args.resume:
+            if args.scene or args.set or args.duration is not None:
+                return _error("--resume OUT takes no SCENE, --set or --duration: the run "
+                              "continues with its own scene.toml", BAD_INPUT)
+            print(f"resuming {args.resume}", file=sys.stderr)
+            sim, summary = resume_simulation(Path(args.resume), progress=not args.quiet)
+            out = Path(args.resume)
+        else:
+            if not args.scene:
+                return _error("run needs a SCENE (a .toml path or a built-in name; see "
+                              "'kazakami scenes') or --resume OUT", BAD_INPUT)
+            scene = _load(args)
+            out = Path(args.output or Path("runs") / scene.scene.name)
+            prepare_output(out, force=args.force)
+            sim = Simulation(scene, progress=not args.quiet)
+            _print_settle(sim)
+            summary = sim.run(out, progress=not args.quiet)
+    except SceneError as exc:
+        return _error(str(exc), BAD_INPUT)
+    except OutputFolderError as exc:
+        return _error(str(exc), BAD_INPUT)
+    except Exception as exc:  # a failure of the run itself
+        return _error(f"run failed: {type(exc).__name__}: {exc}", FAILURE)
+    c = sim.counts()
+    print(f"{'stopped' if summary.interrupted else 'finished'}: {summary.frames} frames, "
+          f"{summary.steps} steps in {summary.wall_time:.1f} s; air {c['n_air']}, flame "
+          f"{c['n_flame']}, pending {c['n_pending']} -> {out}")
+    if summary.interrupted:
+        print(f"continue with: kazakami run --resume {out}")
+        return INTERRUPTED
+    return 0
+
+
+def _print_settle(sim) -> None:
+    s = sim.settle
+    if s.method == "fire":
+        print(f"settle: {s.iterations} force evaluations, {s.removed} air removed, max |a| "
+              f"{s.max_acceleration:.2g}, {s.seconds:.1f} s{' (cached)' if s.cached else ''}",
+              file=sys.stderr)
+
+
+def scene_info(scene) -> dict:
+    """The numbers `kazakami info` prints."""
+    from .lattice import lattice_for
+
+    lat = lattice_for(scene)
+    air, wall = lat.counts()
+    flames = sum(e.count for e in scene.explosion)
+    return {
+        "name": scene.scene.name,
+        "domain_size": [round(v, 6) for v in lat.size],
+        "requested_size": list(scene.domain.size),
+        "positions_per_axis": list(lat.positions_per_axis),
+        "spacing": lat.spacing,
+        "r_air": lat.r_air,
+        "walls": list(lat.walls),
+        "faces": {f: (r.type if r.inflow is None else f"{r.type}+{r.inflow}")
+                  for f, r in scene.boundary.faces.items()},
+        "air": air,
+        "wall": wall,
+        "flame": flames,
+        "settle": scene.air.settle,
+        "memory_estimate_bytes": int((air + wall + flames) * BYTES_PER_PARTICLE),
+    }
+
+
+def cmd_info(args) -> int:
+    try:
+        scene = _load(args)
+    except SceneError as exc:
+        return _error(str(exc), BAD_INPUT)
+    info = scene_info(scene)
+    if args.json:
+        print(json.dumps(info, indent=2))
+        return 0
+    n = info["positions_per_axis"]
+    print(f"scene        {info['name']}")
+    print(f"domain       {' x '.join(f'{v:.4f}' for v in info['domain_size'])} "
+          f"(requested {' x '.join(str(v) for v in info['requested_size'])})")
+    print(f"lattice      {n[0]} x {n[1]} x {n[2]} positions, spacing {info['spacing']:.6f}")
+    print(f"r_air        {info['r_air']:.6f}")
+    print(f"faces        " + ", ".join(f"{f} {r}" for f, r in info["faces"].items()))
+    print(f"particles    {info['air']:,} air, {info['wall']:,} wall, {info['flame']:,} flame "
+          f"(emitted)")
+    print(f"memory       ~{info['memory_estimate_bytes'] / 2**20:,.0f} MiB (estimate)")
+    return 0
+
+
+def cmd_scenes(args) -> int:
+    for name in builtin_names():
+        scene = load_scene(name)
+        print(f"{name:10s} {scene.scene.description}")
+    print("\neach also runs under the paper's other settings as NAME-inflow, NAME-periodic")
+    return 0
+
+
+def cmd_demo(args) -> int:
+    args.scene = "demo"
+    args.set = args.set or []
+    args.resume = None
+    args.duration = None
+    args.output = args.output or "runs/demo"
+    status = cmd_run(args)
+    if status != 0 or args.no_render:
+        return status
+    try:
+        from .render import render_run
+    except ImportError as exc:  # pragma: no cover - the renderer ships with the package
+        return _error(f"renderer unavailable: {exc}", FAILURE)
+    render_run(Path(args.output), progress=not args.quiet)
+    print(f"movie: {Path(args.output) / 'movie.mp4'}")
+    return 0
+
+
+# ----------------------------------------------------------------------------- parser
+def _add_scene_args(p: argparse.ArgumentParser, scene_required: bool = True) -> None:
+    p.add_argument("scene", nargs=None if scene_required else "?", metavar="SCENE",
+                   help="a scene file (.toml) or a built-in scene name ('kazakami scenes')")
+    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
+                   help="override a scene key (TOML value syntax), e.g. --set scene.duration=2 "
+                        "or --set 'explosion[0].count=500'; repeatable")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="kazakami",
+        description="Explosion animations with a particle method and the upwind inflow "
+                    "boundary condition.")
+    parser.add_argument("--version", action="version", version=f"kazakami {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    run = sub.add_parser("run", help="simulate a scene into an output folder",
+                         description="Simulate SCENE and write frames, log.csv and checkpoints "
+                                     "into OUT.")
+    _add_scene_args(run, scene_required=False)
+    run.add_argument("-o", "--output", metavar="OUT", help="output folder (default runs/NAME)")
+    run.add_argument("--duration", type=float, metavar="T", help="simulated seconds (overrides "
+                     "scene.duration)")
+    run.add_argument("--resume", metavar="OUT", help="continue the stopped run in OUT")
+    run.add_argument("--force", action="store_true", help="replace a run already in OUT")
+    run.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    run.set_defaults(func=cmd_run)
+
+    info = sub.add_parser("info", help="domain, lattice and particle counts of a scene",
+                          description="Print the rounded domain, lattice, r_air, particle counts "
+                                      "and a memory estimate of SCENE.")
+    _add_scene_args(info)
+    info.add_argument("--json", action="store_true", help="print JSON")
+    info.set_defaults(func=cmd_info)
+
+    scenes = sub.add_parser("scenes", help="list the built-in scenes",
+                            description="List the built-in scenes, one line each.")
+    scenes.set_defaults(func=cmd_scenes)
+
+    demo = sub.add_parser("demo", help="run the demo scene and render its movie",
+                          description="Run the built-in demo scene into OUT and render "
+                                      "OUT/movie.mp4.")
+    demo.add_argument("-o", "--output", metavar="OUT", help="output folder (default runs/demo)")
+    demo.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
+                      help="override a demo scene key")
+    demo.add_argument("--force", action="store_true", help="replace a run already in OUT")
+    demo.add_argument("--no-render", action="store_true", help="simulate only")
+    demo.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    demo.set_defaults(func=cmd_demo)
+
+    try:
+        from .render.commands import register
+    except ImportError:  # pragma: no cover
+        register = None
+    if register is not None:
+        register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse: 2 on bad flags, 0 on --help
+        return int(exc.code or 0)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return BAD_INPUT
+    return args.func(args)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

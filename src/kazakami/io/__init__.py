@@ -1,0 +1,1 @@
+"""Run outputs: frames, the step log, checkpoints and the resolved scene (SPEC §7)."""

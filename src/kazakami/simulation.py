@@ -1,0 +1,235 @@
+"""The simulation: initial state, the time step as a recipe of named stages, and the run loop.
+
+One step (DESIGN "One step, as a recipe"):
+1. emit      explosion sources add the flames due by now (§6)
+2. radii     `r` from `T` (§3, eq. 7–8)
+3. bin       sort particles into cell order (both grids of `kazakami.neighbors`)
+4. pair pass repulsion, viscosity, conduction, density, stiffness, averaged velocity (§3)
+5. particle  buoyancy and radiation, no neighbours (eq. 10, 12)
+6. dt        the four limits of SPEC §3, clipped to the next frame time
+7. integrate semi-implicit Euler; pending inflow particles coast and complete (§4.4)
+8. boundary  each rule in order: wall safety, outflow / periodic, fixed inflow, upwind (§4, §5)
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import signal
+import time as _time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .boundaries import StepContext, StepEvents, build_rules, complete_inflow, open_faces
+from .explosions import FlameSource
+from .lattice import lattice_for
+from .neighbors import bin_particles
+from .particles import AIR, FLAME, WALL, Particles
+from .physics.pair_pass import PairResult, pair_pass
+from .physics.terms import WEIGHTS, buoyancy, radiation, radius_from_temperature
+from .scene.schema import Scene
+from .timestep import clip_to_frame, integrate, step_limits
+
+SMALL_RADIUS_FACTOR = 1.1  # particles up to 1.1 r_air share the fine grid
+
+
+@dataclass
+class StepRecord:
+    """What one step did, for the log."""
+
+    step: int
+    time: float
+    dt: float
+    dt_limit: str
+    events: StepEvents
+    frame_due: bool
+    v_max: float = 0.0
+    kinetic_energy: float = 0.0
+
+
+@dataclass
+class SettleSummary:
+    method: str = "none"
+    iterations: int = 0
+    removed: int = 0
+    max_acceleration: float = 0.0
+    seconds: float = 0.0
+    cached: bool = False
+
+
+@dataclass
+class RunSummary:
+    steps: int = 0
+    frames: int = 0
+    wall_time: float = 0.0
+    interrupted: bool = False
+    settle: SettleSummary = field(default_factory=SettleSummary)
+
+
+class Simulation:
+    """A scene's particles and clock. `step()` advances one adaptive step; `run(out)` writes
+    frames, the log and checkpoints. Particle arrays are readable as `sim.particles.position`
+    etc. (rows are re-sorted into cell order every step; use `id` to follow a particle)."""
+
+    def __init__(self, scene: Scene, *, cache_dir=None, progress: bool = False,
+                 _state: dict | None = None):
+        self.scene = scene
+        self.lattice = lattice_for(scene)
+        self.box = np.array(self.lattice.size, np.float64)
+        self.r_air = self.lattice.r_air
+        self.T_a = scene.air.temperature
+        self.T_max = max([e.temperature for e in scene.explosion] + [2.0 * self.T_a])
+        self.wkind = WEIGHTS[scene.model.weight]
+        self.open_face = np.array(open_faces(scene), np.bool_)
+        self.rules = build_rules(scene, self.lattice)
+        self.sources = [FlameSource(e) for e in scene.explosion]
+        self.pair = PairResult(0)
+        self.settle = SettleSummary()
+        if _state is None:
+            self.rng = np.random.default_rng(scene.scene.seed)
+            self.particles = self._initial_particles(cache_dir, progress)
+            self.n_air_init = self.particles.count(AIR)
+            self.time = 0.0
+            self.step_index = 0
+            self.frame_index = 0
+        else:
+            self._restore(_state)
+
+    # ------------------------------------------------------------------ initial state
+    def _initial_particles(self, cache_dir, progress) -> Particles:
+        air_pos, wall_pos = self.lattice.positions()
+        if self.scene.air.settle == "fire":
+            from .settle import settle_atmosphere
+
+            result = settle_atmosphere(self.scene, self.lattice, self.rng, cache_dir=cache_dir,
+                                       progress=progress)
+            air_pos, wall_pos = result.air_position, result.wall_position
+            self.settle = SettleSummary("fire", result.iterations, result.removed,
+                                        result.max_acceleration, result.seconds, result.cached)
+        p = Particles(capacity=int(1.2 * (len(air_pos) + len(wall_pos))) + 1024)
+        a = self.scene.air
+        p.add(wall_pos, temperature=a.temperature, mass=a.mass, radius=self.r_air, kind=WALL)
+        p.add(air_pos, velocity=np.asarray(a.velocity), temperature=a.temperature, mass=a.mass,
+              radius=self.r_air, kind=AIR)
+        return p
+
+    # ------------------------------------------------------------------ the step
+    def step(self) -> StepRecord:
+        """Advance one adaptive step (the recipe in the module docstring)."""
+        p, m, t = self.particles, self.scene.model, self.scene.time
+        self._emit()
+        self._update_radii()
+        grid = bin_particles(p, self.box, SMALL_RADIUS_FACTOR * self.r_air)
+        self.pair = pair_pass(p, grid, self.box, self.open_face, self.scene.air.spacing_factor,
+                              m.c_int, m.c_vis, m.c_con, self.wkind, out=self.pair)
+        acc, tdot = self._particle_terms()
+        limits = step_limits(p, acc, self.pair.stiffness[: p.n], self.r_air, t)
+        dt, dt_limit = limits.binding()
+        next_frame = (self.frame_index + 1) / self.scene.scene.fps
+        dt, frame_due = clip_to_frame(self.time, dt, next_frame)
+        if frame_due:
+            dt_limit = "frame"
+        integrate(p.position, p.velocity, p.temperature, acc, tdot, p.kind, p.pending, p.n, dt,
+                  self.T_a)
+        complete_inflow(p, self.box)
+        events = self._apply_boundaries(dt)
+        self.step_index += 1
+        if frame_due:
+            self.frame_index += 1
+            self.time = next_frame
+        else:
+            self.time += dt
+        fluid = p.kind != WALL
+        v2 = np.einsum("ij,ij->i", p.velocity[fluid], p.velocity[fluid])
+        return StepRecord(self.step_index, self.time, dt, dt_limit, events, frame_due,
+                          v_max=float(np.sqrt(v2.max())) if len(v2) else 0.0,
+                          kinetic_energy=float(0.5 * np.dot(p.mass[fluid], v2)))
+
+    def _emit(self) -> None:
+        for source in self.sources:
+            source.emit(self.particles, self.time, self.rng, self.scene.model.k)
+
+    def _update_radii(self) -> None:
+        p = self.particles
+        fluid = p.kind != WALL
+        p.radius[fluid] = radius_from_temperature(p.mass[fluid], p.temperature[fluid],
+                                                  self.scene.model.k)
+
+    def _particle_terms(self):
+        """Total acceleration and temperature rate: pair pass plus buoyancy and radiation."""
+        p, m = self.particles, self.scene.model
+        n = p.n
+        acc = self.pair.acc[:n]
+        tdot = self.pair.tdot[:n]
+        active = (p.kind != WALL) & ~p.pending
+        acc[:, 1] += np.where(active, buoyancy(p.temperature, m.c_buo, m.gravity, self.T_a), 0.0)
+        tdot += np.where(active, radiation(p.temperature, m.c_rad, self.T_a, self.T_max), 0.0)
+        return acc, tdot
+
+    def _apply_boundaries(self, dt: float) -> StepEvents:
+        a = self.scene.air
+        ctx = StepContext(self.particles, self.pair, self.box, self.rng, self.n_air_init,
+                          self.r_air, a.mass, a.temperature, self.time, dt)
+        for rule in self.rules:
+            rule.apply(ctx)
+        ctx.finish()
+        return ctx.events
+
+    # ------------------------------------------------------------------ counts
+    def counts(self) -> dict[str, int]:
+        p = self.particles
+        pending = int(np.count_nonzero(p.pending))
+        return {
+            "n_air": int(np.count_nonzero(p.kind == AIR)) - pending,
+            "n_flame": int(np.count_nonzero(p.kind == FLAME)),
+            "n_wall": int(np.count_nonzero(p.kind == WALL)),
+            "n_pending": pending,
+        }
+
+    # ------------------------------------------------------------------ checkpoints
+    def checkpoint_state(self) -> tuple[dict, dict]:
+        """(particle arrays, metadata) that restore this simulation exactly."""
+        meta = {
+            "time": self.time,
+            "step": self.step_index,
+            "frame": self.frame_index,
+            "n_air_init": self.n_air_init,
+            "emitted": [s.emitted for s in self.sources],
+            "rng": self.rng.bit_generator.state,
+            "settle": self.settle.__dict__,
+        }
+        return self.particles.state(), meta
+
+    def _restore(self, state: dict) -> None:
+        arrays, meta = state["arrays"], state["meta"]
+        self.particles = Particles.from_state(arrays)
+        self.time = float(meta["time"])
+        self.step_index = int(meta["step"])
+        self.frame_index = int(meta["frame"])
+        self.n_air_init = int(meta["n_air_init"])
+        for s, k in zip(self.sources, meta["emitted"]):
+            s.emitted = int(k)
+        self.rng = np.random.default_rng()
+        self.rng.bit_generator.state = meta["rng"]
+        self.settle = SettleSummary(**meta["settle"])
+
+    @classmethod
+    def from_checkpoint(cls, scene: Scene, path: Path) -> "Simulation":
+        from .io.checkpoint import read_checkpoint
+
+        arrays, meta = read_checkpoint(path)
+        return cls(scene, _state={"arrays": arrays, "meta": meta})
+
+    # ------------------------------------------------------------------ running
+    @property
+    def n_frames(self) -> int:
+        """Frames after frame 0: the last lands on `round(duration * fps) / fps`."""
+        return max(1, int(round(self.scene.scene.duration * self.scene.scene.fps)))
+
+    def run(self, out, *, progress: bool = True, resume: bool = False) -> RunSummary:
+        """Run to the scene's duration, writing into folder `out` (see `kazakami.io`)."""
+        from .runner import run_simulation
+
+        return run_simulation(self, Path(out), progress=progress, resume=resume)

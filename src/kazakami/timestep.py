@@ -1,0 +1,87 @@
+"""The adaptive time step (SPEC §3) and the per-particle integrator.
+
+`dt = min(dt_max, cfl r_air / v_max, c_acc sqrt(r_air / a_max), c_stiff min_i sqrt(m_i / K_i))`,
+then clipped so that steps land exactly on frame times. Integration is semi-implicit Euler:
+`u += a dt; x += u dt; T += Tdot dt` for fluid, fixed velocity for pending inflow particles.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+from .particles import WALL
+
+
+@dataclass(frozen=True)
+class StepLimits:
+    """The four limits of one step, each in seconds (inf when it does not bind)."""
+
+    dt_max: float
+    speed: float
+    acceleration: float
+    stiffness: float
+
+    def binding(self) -> tuple[float, str]:
+        """(dt, name of the limit that sets it)."""
+        return min((v, k) for k, v in self.__dict__.items())
+
+
+@njit(parallel=True, cache=True)
+def _maxima(vel, acc, mass, stiffness, kind, pending, n):
+    """(max |u| over fluid, max |a| over non-pending fluid, min m/K over those with K > 0)."""
+    v2 = np.zeros(n)
+    a2 = np.zeros(n)
+    mk = np.full(n, np.inf)
+    for i in prange(n):
+        if kind[i] == WALL:
+            continue
+        v2[i] = vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2
+        if pending[i]:
+            continue
+        a2[i] = acc[i, 0] ** 2 + acc[i, 1] ** 2 + acc[i, 2] ** 2
+        if stiffness[i] > 0.0:
+            mk[i] = mass[i] / stiffness[i]
+    if n == 0:
+        return 0.0, 0.0, np.inf
+    return math.sqrt(v2.max()), math.sqrt(a2.max()), mk.min()
+
+
+def step_limits(p, acc, stiffness, r_air: float, t) -> StepLimits:
+    """The four limits of SPEC §3 for the current state (`t` is the `[time]` table)."""
+    v_max, a_max, mk = _maxima(p.velocity, acc, p.mass, stiffness, p.kind, p.pending, p.n)
+    return StepLimits(
+        dt_max=t.dt_max,
+        speed=t.cfl * r_air / v_max if v_max > 0 else math.inf,
+        acceleration=t.c_acc * math.sqrt(r_air / a_max) if a_max > 0 else math.inf,
+        stiffness=t.c_stiff * math.sqrt(mk) if math.isfinite(mk) else math.inf,
+    )
+
+
+def clip_to_frame(time: float, dt: float, next_frame_time: float) -> tuple[float, bool]:
+    """Clip `dt` so the step lands on the next frame time; avoid a sliver step before it.
+
+    Returns (dt, lands_on_frame)."""
+    remaining = next_frame_time - time
+    if dt >= remaining * (1.0 - 1e-12):
+        return remaining, True
+    if dt > 0.8 * remaining:  # two balanced steps instead of one long and one sliver
+        return 0.5 * remaining, False
+    return dt, False
+
+
+@njit(parallel=True, cache=True)
+def integrate(pos, vel, temp, acc, tdot, kind, pending, n, dt, T_a):
+    """Semi-implicit Euler for fluid; pending particles keep their velocity; walls stay."""
+    for i in prange(n):
+        if kind[i] == WALL:
+            continue
+        if not pending[i]:
+            for a in range(3):
+                vel[i, a] += acc[i, a] * dt
+            temp[i] = max(temp[i] + tdot[i] * dt, T_a)
+        for a in range(3):
+            pos[i, a] += vel[i, a] * dt
