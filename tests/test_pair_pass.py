@@ -1,0 +1,53 @@
+"""The cell-list pair pass against the all-pairs reference (tests/reference.py)."""
+
+import numpy as np
+import pytest
+
+from kazakami.neighbors import bin_particles
+from kazakami.particles import Particles
+from kazakami.physics.pair_pass import pair_pass
+from kazakami.physics.terms import MPS, LINEAR
+from reference import pair_pass_reference
+
+R_AIR = 0.172765
+
+
+def _cloud(seed, n=700):
+    rng = np.random.default_rng(seed)
+    box = np.array([3.0, 2.0, 2.5])
+    p = Particles()
+    radius = rng.choice([R_AIR, 1.05 * R_AIR, 1.4 * R_AIR, 1.84 * R_AIR], n)  # air to 1800 K flames
+    p.add(rng.uniform(-0.3, 1.1, (n, 3)) * box, velocity=rng.normal(size=(n, 3)),
+          temperature=rng.uniform(288, 1800, n), mass=0.025, radius=radius,
+          kind=rng.choice([0, 1, 2], n, p=[0.6, 0.3, 0.1]).astype(np.uint8),
+          pending=rng.random(n) < 0.1)
+    return p, box
+
+
+@pytest.mark.parametrize("wkind", [LINEAR, MPS], ids=["linear", "mps"])
+@pytest.mark.parametrize("seed", [0, 1])
+def test_cell_list_equals_all_pairs(seed, wkind):
+    p, box = _cloud(seed)
+    open_face = np.array([1, 1, 0, 1, 1, 0], bool)
+    grid = bin_particles(p, box, 1.1 * R_AIR)
+    assert grid.has_large and 0 < grid.n_small < p.n
+    out = pair_pass(p, grid, box, open_face, 0.8, 15.0, 0.1, 0.5, wkind)
+    ref = pair_pass_reference(p.position, p.velocity, p.temperature, p.mass, p.radius, p.kind,
+                              p.pending, box, open_face, 0.8, 15.0, 0.1, 0.5, mps=wkind == MPS)
+    for name, expected in ref.items():
+        got = getattr(out, name)[: p.n]
+        scale = max(1.0, np.abs(expected).max())
+        assert np.abs(got - expected).max() <= 1e-10 * scale, name
+    assert (ref["density"] > 0).sum() > 0.5 * p.n  # the cloud really has neighbours
+
+
+def test_binning_keeps_particles_and_ids():
+    p, box = _cloud(3)
+    ids = np.sort(p.id.copy())
+    state = {k: v.copy() for k, v in p.arrays().items()}
+    grid = bin_particles(p, box, 1.1 * R_AIR)
+    assert np.array_equal(np.sort(p.id), ids)
+    order = np.argsort(state["id"])
+    back = np.argsort(p.id)
+    assert np.array_equal(p.position[back], state["position"][order])
+    assert grid.start[-1] == grid.n_small and grid.cstart[-1] == p.n

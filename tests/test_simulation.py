@@ -1,0 +1,189 @@
+"""Whole-simulation properties: closed boxes, the lattice instability, the open-face support,
+determinism, resume, and every built-in scene stepping."""
+
+import numpy as np
+import pytest
+
+from kazakami.cli import main
+from kazakami.io.frames import list_frames, read_frame
+from kazakami.io.steplog import read_log
+from kazakami.neighbors import bin_particles
+from kazakami.particles import AIR, WALL, CapacityError, Particles
+from kazakami.physics.pair_pass import pair_pass
+from kazakami.runner import OutputFolderError, prepare_output
+from kazakami.scene import builtin_names, load_scene, validate_scene
+from kazakami.simulation import Simulation
+
+FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
+
+
+def _scene(size, faces, **tables):
+    raw = {"domain": {"size": size}, "boundary": faces, "air": {"settle": "none"}}
+    for k, v in tables.items():
+        raw.setdefault(k, {}) if not isinstance(v, list) else None
+        if isinstance(v, dict):
+            raw[k] = {**raw.get(k, {}), **v}
+        else:
+            raw[k] = v
+    return validate_scene(raw)
+
+
+def test_closed_box_keeps_every_fluid_particle_inside():
+    scene = _scene([4.0, 4.0, 4.0], dict.fromkeys(FACES, "wall"),
+                   explosion=[{"position": [2.0, 1.0, 2.0], "count": 200, "duration": 0.1,
+                               "radius": 0.5}])
+    sim = Simulation(scene)
+    box = sim.box
+    fluid0 = None
+    while sim.time < 0.3:
+        sim.step()
+        p = sim.particles
+        fluid = p.kind != WALL
+        if sim.sources[0].emitted == 200:
+            fluid0 = fluid0 or int(fluid.sum())
+            assert int(fluid.sum()) == fluid0
+        assert (p.position[fluid] >= 0).all() and (p.position[fluid] <= box).all()
+    assert fluid0 == sim.n_air_init + 200
+    assert np.linalg.norm(sim.particles.velocity, axis=1).max() > 1.0  # the explosion happened
+
+
+OPEN_FLOOR_BOX = {"y-": "wall", **dict.fromkeys(["x-", "x+", "y+", "z-", "z+"], "outflow")}
+
+
+def test_rest_lattice_is_an_equilibrium_that_melts():
+    """SPEC §4: with settle "none" a 1e-9 perturbation of the lattice grows (the model's shear
+    instability). If this fails, someone "fixed" the model."""
+    sim = Simulation(_scene([3.0, 3.0, 3.0], OPEN_FLOOR_BOX))
+    p = sim.particles
+    rec = sim.step()
+    assert rec.v_max < 1e-9  # the unperturbed lattice is at rest, open faces included
+    rng = np.random.default_rng(0)
+    air = p.kind == AIR
+    p.position[air] += rng.normal(scale=1e-9, size=(air.sum(), 3))
+    speeds = []
+    while sim.time < 0.5:
+        speeds.append(sim.step().v_max)
+    growth = np.log(speeds[-1] / max(speeds[0], 1e-30)) / sim.time
+    assert speeds[-1] > 1e3 * speeds[0]
+    assert growth > 20.0  # prototype: ~53 per second
+
+
+def test_without_open_face_support_the_air_drains():
+    sim = Simulation(_scene([3.0, 3.0, 3.0], OPEN_FLOOR_BOX, scene={"duration": 2.0}))
+    sim.open_face[:] = False  # switch the support off (test only)
+    n0 = sim.n_air_init
+    while sim.time < 2.0:
+        sim.step()
+    assert sim.counts()["n_air"] < 0.1 * n0
+
+
+def _support_force(d_b, velocity=(0.0, 0.0, 0.0)):
+    p = Particles()
+    box = np.array([4.0, 4.0, 4.0])
+    p.add([[d_b, 2.0, 2.0]], velocity=np.asarray(velocity), radius=0.172765)
+    grid = bin_particles(p, box, 0.2)
+    open_face = np.array([1, 0, 0, 0, 0, 0], bool)
+    out = pair_pass(p, grid, box, open_face, 0.8, 15.0, 0.1, 0.5, 0)
+    return out.acc[0].copy()
+
+
+def test_open_face_support_is_continuous_and_positional():
+    r, c_dis = 0.172765, 0.8
+    xs = np.linspace(-r, 2 * r * (1 - c_dis) + 0.05, 801)
+    f = np.array([_support_force(x)[0] for x in xs])
+    assert f[0] == pytest.approx(15.0 * (1 - c_dis) / 0.025)  # the paper's push for d_b <= 0
+    assert f[-1] == 0.0  # gone beyond 2 r (1 - c_dis)
+    assert np.abs(np.diff(f)).max() < 1.5 * np.abs(f[0]) * (xs[1] - xs[0]) / (2 * r * (1 - c_dis))
+    for x in (-0.1, 0.0, 0.03):
+        assert np.array_equal(_support_force(x), _support_force(x, velocity=(3.0, -1.0, 2.0)))
+
+
+def _run(tmp_path, name, *extra):
+    out = tmp_path / name
+    args = ["run", "demo", "-o", str(out), "-q", "--set", "air.settle=none", "--set",
+            "domain.size=[4.0, 3.0, 4.0]", "--set", "explosion[0].position=[2.0, 1.0, 2.0]",
+            "--set", "explosion[0].count=300", "--set", "output.checkpoint_every=2",
+            "--duration", "0.2", *extra]
+    assert main(args) == 0
+    return out
+
+
+def _frames(out):
+    return [read_frame(f) for f in list_frames(out)]
+
+
+def _same(a, b):
+    return len(a) == len(b) and all(
+        all(np.array_equal(x[k], y[k]) for k in x) for x, y in zip(a, b))
+
+
+def test_same_seed_same_frames_other_seed_different(tmp_path):
+    a = _frames(_run(tmp_path, "a"))
+    b = _frames(_run(tmp_path, "b"))
+    c = _frames(_run(tmp_path, "c", "--set", "scene.seed=2"))
+    assert len(a) == 7  # frame 0 and six frames at 30 fps
+    assert _same(a, b)
+    assert not _same(a, c)
+    assert set(a[-1]) >= {"position", "velocity", "temperature", "radius", "kind", "id",
+                          "pending", "time", "step"}
+    assert a[-1]["position"].dtype == np.float32 and a[-1]["kind"].dtype == np.uint8
+    assert a[-1]["id"].dtype == np.int64 and float(a[-1]["time"]) == pytest.approx(0.2)
+
+
+def test_resume_gives_identical_frames(tmp_path):
+    full = _frames(_run(tmp_path, "full"))
+    out = _run(tmp_path, "cut")
+    # simulate a kill after frame 5: drop later frames and checkpoints, as if never written
+    for f in list_frames(out)[6:]:
+        f.unlink()
+    for c in sorted((out / "checkpoints").glob("*.npz")):
+        if int(c.stem.split("_")[1]) > 4:
+            c.unlink()
+    assert (out / "checkpoints" / "checkpoint_000004.npz").exists()
+    assert main(["run", "--resume", str(out), "-q"]) == 0
+    assert _same(full, _frames(out))
+    log = read_log(out / "log.csv")
+    assert log["step"] == list(range(1, len(log["step"]) + 1))
+
+
+def test_log_columns_and_counts(tmp_path):
+    log = read_log(_run(tmp_path, "log") / "log.csv")
+    for c in ["step", "time", "dt", "wall_time", "n_air", "n_flame", "n_wall", "n_pending",
+              "wall_corrections", "v_max", "kinetic_energy"] + [
+              f"{e}_{f}" for e in ("outflow", "inflow") for f in FACES]:
+        assert c in log
+    assert log["n_flame"][-1] == 300 * 0.2 // 1.0 or log["n_flame"][-1] > 0
+    assert all(b > a for a, b in zip(log["time"], log["time"][1:]))
+
+
+def test_output_folder_is_never_mixed(tmp_path):
+    out = _run(tmp_path, "once")
+    with pytest.raises(OutputFolderError, match="already holds a run"):
+        prepare_output(out)
+    assert main(["run", "demo", "-o", str(out), "-q"]) == 2
+    assert len(list_frames(out)) == 7  # untouched
+
+
+def test_capacity_is_checked_loudly():
+    p = Particles(capacity=4, max_capacity=10)
+    p.add(np.zeros((8, 3)))
+    with pytest.raises(CapacityError, match="limit is 10"):
+        p.add(np.zeros((3, 3)))
+    assert p.n == 8 and list(p.id) == list(range(8))
+
+
+@pytest.mark.parametrize("name", builtin_names())
+def test_builtin_scenes_step(name):
+    scene = load_scene(name)
+    small = scene.domain.size[0] * scene.domain.size[1] * scene.domain.size[2] < 2000
+    overrides = ['air.settle="none"']
+    if not small:  # crop the paper's domains, keeping their boundary setup and explosion
+        L = [min(v, 6.0) for v in scene.domain.size]
+        e = scene.explosion[0]
+        overrides += [f"domain.size={L}", f"explosion[0].position={[min(p, l / 2) for p, l in zip(e.position, L)]}",
+                      "explosion[0].count=200"]
+    sim = Simulation(load_scene(name, overrides=overrides))
+    for _ in range(5):
+        sim.step()
+    assert sim.counts()["n_flame"] > 0
+    assert np.isfinite(sim.particles.position).all()
