@@ -30,24 +30,24 @@ class StepLimits:
         return min((v, k) for k, v in self.__dict__.items())
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)
 def _maxima(vel, acc, mass, stiffness, kind, pending, n):
-    """(max |u| over fluid, max |a| over non-pending fluid, min m/K over those with K > 0)."""
-    v2 = np.zeros(n)
-    a2 = np.zeros(n)
-    mk = np.full(n, np.inf)
-    for i in prange(n):
+    """(max |u| over fluid, max |a| over non-pending fluid, min m/K over those with K > 0).
+
+    One serial pass: it is memory-bound, and a parallel launch costs more than it saves."""
+    v2 = 0.0
+    a2 = 0.0
+    mk = np.inf
+    for i in range(n):
         if kind[i] == WALL:
             continue
-        v2[i] = vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2
+        v2 = max(v2, vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
         if pending[i]:
             continue
-        a2[i] = acc[i, 0] ** 2 + acc[i, 1] ** 2 + acc[i, 2] ** 2
+        a2 = max(a2, acc[i, 0] ** 2 + acc[i, 1] ** 2 + acc[i, 2] ** 2)
         if stiffness[i] > 0.0:
-            mk[i] = mass[i] / stiffness[i]
-    if n == 0:
-        return 0.0, 0.0, np.inf
-    return math.sqrt(v2.max()), math.sqrt(a2.max()), mk.min()
+            mk = min(mk, mass[i] / stiffness[i])
+    return math.sqrt(v2), math.sqrt(a2), mk
 
 
 def step_limits(p, acc, stiffness, r_air: float, t) -> StepLimits:

@@ -56,7 +56,7 @@ class StepContext:
     def alive_fluid(self) -> np.ndarray:
         """Mask over rows [0, n_start): fluid not yet deleted this step."""
         p = self.particles
-        return (p.kind[: self.n_start] != WALL) & ~self.doomed
+        return (p.kind[: self.n_start] != WALL) & ~self.doomed[: self.n_start]
 
     def room(self) -> int:
         """How many more fluid particles the cap `N_fluid + N_pending <= N_air_init` allows."""

@@ -1,0 +1,106 @@
+"""Upwind inflow (§5): candidates, back-trace, exclusion, cap, variants."""
+
+import numpy as np
+import pytest
+
+from kazakami.boundaries.faces import FACE_INDEX, signed_distance
+from kazakami.boundaries.upwind_inflow import UpwindInflow, back_trace, upwind_candidates
+from helpers import R_AIR, context, particles, scene
+
+UPWIND = {"y-": "wall", **{f: {"type": "outflow", "inflow": "upwind"}
+                           for f in ("x-", "x+", "y+", "z-", "z+")}}
+X_MINUS = FACE_INDEX["x-"]
+
+
+def test_candidates_are_exactly_those_meeting_all_three_conditions():
+    c_near, c_dens, rho_0, v_min = 3.0, 1.2, 1.2, 1.0
+    rng = np.random.default_rng(4)
+    rows = []
+    for near in (True, False):
+        for sparse in (True, False):
+            for inward in (True, False):
+                for _ in range(5):
+                    d_b = rng.uniform(-0.9, 0.9) * c_near * R_AIR if near else rng.uniform(1.05, 3) * c_near * R_AIR
+                    rho = rng.uniform(0, 0.99) * c_dens * rho_0 if sparse else rng.uniform(1.01, 2) * c_dens * rho_0
+                    u_n = rng.uniform(1.01, 4) * v_min if inward else rng.uniform(-3, 0.99) * v_min
+                    rows.append((d_b, rho, u_n, near and sparse and inward))
+    d_b, rho, u_n, want = map(np.array, zip(*rows))
+    n = len(rows)
+    pos = np.column_stack([d_b, rng.uniform(0, 4, n), rng.uniform(0, 4, n)])
+    vel = np.column_stack([u_n, rng.normal(size=n), rng.normal(size=n)])
+    eligible = np.ones(n, bool)
+    eligible[0] = False  # a pending or deleted particle is never a candidate
+    got, got_db, got_un = upwind_candidates(pos, vel, np.full(n, R_AIR), rho, eligible, X_MINUS,
+                                            np.array([4.0, 4, 4]), c_near, c_dens, rho_0, v_min)
+    want[0] = False
+    assert set(got) == set(np.flatnonzero(want)) and len(got) == want.sum() > 0
+    assert np.allclose(got_db, d_b[got]) and np.allclose(got_un, u_n[got])
+
+
+def test_back_trace_touches_the_face_from_outside():
+    x = np.array([[0.3, 2.0, 2.0]])
+    u = np.array([[2.0, 0.5, -0.3]])
+    r_new = np.array([0.19])
+    p = back_trace(x, u, x[:, 0], u[:, 0], np.array([R_AIR]), r_new, 0.8)
+    assert signed_distance(p, X_MINUS, [4, 4, 4])[0] == pytest.approx(-0.19, abs=1e-14)
+    direction = (x - p) / np.linalg.norm(x - p)
+    assert np.allclose(direction, u / np.linalg.norm(u))  # on the back-traced ray
+
+
+def test_back_trace_keeps_the_minimum_separation():
+    x = np.array([[-0.15, 2.0, 2.0]])  # already outside: touching would need s < 2 r c_dis
+    u = np.array([[3.0, 0.0, 1.0]])
+    p = back_trace(x, u, x[:, 0], u[:, 0], np.array([R_AIR]), np.array([R_AIR]), 0.8)
+    assert np.linalg.norm(p - x) == pytest.approx(2 * R_AIR * 0.8, rel=1e-14)
+    assert np.allclose((x - p) / np.linalg.norm(x - p), u / np.linalg.norm(u))
+    assert signed_distance(p, X_MINUS, [4, 4, 4])[0] < -R_AIR
+
+
+@pytest.mark.parametrize("variant", ["paper", "smoothed"])
+def test_exclusion_keeps_the_faster_of_two_close_candidates(variant):
+    s = scene({**UPWIND, "upwind": {"variant": variant}})
+    p = particles([[0.1, 2.0, 2.0], [0.1, 2.1, 2.0], [0.1, 3.0, 1.0]],
+                  [[2.0, 0.0, 0.0], [2.5, 0.0, 0.0], [1.5, 0.0, 0.0]])
+    ctx, box = context(s, p)
+    UpwindInflow([X_MINUS], s, None).apply(ctx)
+    new = np.flatnonzero(p.pending)
+    assert len(new) == 2
+    assert sorted(p.velocity[new, 0]) == [1.5, 2.5]  # the slower of the close pair lost
+    assert ctx.events.inflow[X_MINUS] == 2
+
+
+def test_cap_stops_accepting():
+    s = scene(UPWIND)
+    p = particles([[0.1, y, 2.0] for y in (0.5, 1.5, 2.5, 3.5)], [[2.0 + y, 0, 0] for y in range(4)])
+    ctx, _ = context(s, p, n_air_init=6)  # 4 fluid now: room for 2
+    UpwindInflow([X_MINUS], s, None).apply(ctx)
+    assert p.pending.sum() == 2 and ctx.n_fluid == 6
+    assert sorted(p.velocity[p.pending, 0]) == [4.0, 5.0]  # fastest first
+
+
+def test_paper_uses_own_velocity_smoothed_the_averaged_one():
+    pos, vel, avg = [[0.1, 2.0, 2.0]], [[2.0, 0.0, 0.0]], np.array([[0.5, 0.0, 0.0]])
+    for variant, expected in (("paper", 1), ("smoothed", 0)):  # averaged speed 0.5 < v_min
+        s = scene({**UPWIND, "upwind": {"variant": variant}})
+        p = particles(pos, vel)
+        ctx, _ = context(s, p, u_avg=avg)
+        UpwindInflow([X_MINUS], s, None).apply(ctx)
+        assert p.pending.sum() == expected
+
+
+def test_smoothed_excludes_around_any_particle_paper_only_pending():
+    for variant, expected in (("paper", 1), ("smoothed", 0)):
+        s = scene({**UPWIND, "upwind": {"variant": variant}})
+        # the candidate, and an ordinary fluid particle just where its trace lands
+        p = particles([[0.1, 2.0, 2.0], [-0.2, 2.0, 2.0]], [[2.0, 0, 0], [0.0, 0, 0]])
+        ctx, _ = context(s, p)
+        UpwindInflow([X_MINUS], s, None).apply(ctx)
+        assert p.pending.sum() == expected, variant
+
+
+def test_trace_outside_the_face_rectangle_is_rejected():
+    s = scene(UPWIND)
+    p = particles([[0.1, 0.05, 2.0]], [[2.0, 3.0, 0.0]])  # traced to y < 0
+    ctx, _ = context(s, p)
+    UpwindInflow([X_MINUS], s, None).apply(ctx)
+    assert p.pending.sum() == 0
