@@ -169,9 +169,11 @@ class Simulation:
         return acc, tdot
 
     def _apply_boundaries(self, dt: float) -> StepEvents:
-        a = self.scene.air
-        ctx = StepContext(self.particles, self.pair, self.box, self.rng, self.n_air_init,
-                          self.r_air, a.mass, a.temperature, self.time, dt)
+        a, p = self.scene.air, self.particles
+        r_max = float(p.radius.max()) if p.n else self.r_air
+        reach = max((rule.reach_factor for rule in self.rules), default=2.0) * r_max
+        ctx = StepContext(p, self.pair, self.box, self.rng, self.n_air_init, self.r_air,
+                          a.mass, a.temperature, self.time, dt, reach=reach)
         for rule in self.rules:
             rule.apply(ctx)
         ctx.finish()

@@ -104,3 +104,32 @@ def test_trace_outside_the_face_rectangle_is_rejected():
     ctx, _ = context(s, p)
     UpwindInflow([X_MINUS], s, None).apply(ctx)
     assert p.pending.sum() == 0
+
+
+def test_cap_holds_over_a_whole_run(tmp_path):
+    """Inflow never takes `n_air + n_flame + n_pending` above the initial air count (log.csv).
+
+    Emitted flames are fluid too and are not capped (an explosion adds them to a full box),
+    so the count may exceed the cap only by flames, and never in a step with inflow."""
+    import json
+
+    from kazakami.cli import main
+    from kazakami.io.steplog import read_log
+
+    out = tmp_path / "run"
+    assert main(["run", "demo", "-q", "-o", str(out), "--duration", "1.0",
+                 "--set", "air.settle=none", "--set", "domain.size=[5.0, 4.0, 5.0]",
+                 "--set", "explosion[0].position=[2.5, 1.0, 2.5]",
+                 "--set", "explosion[0].count=800", "--set", "explosion[0].duration=0.5"]) == 0
+    log = read_log(out / "log.csv")
+    n_air_init = json.loads((out / "summary.json").read_text())["n_air_init"]
+    total = np.array(log["n_air"]) + np.array(log["n_flame"]) + np.array(log["n_pending"])
+    inflow = sum(np.array(log[f"inflow_{f}"]) for f in ("x-", "x+", "y+", "z-", "z+"))
+    outflow = sum(np.array(log[f"outflow_{f}"]) for f in ("x-", "x+", "y+", "z-", "z+"))
+    assert outflow.sum() > 100 and inflow.sum() > 100  # the explosion pushed air through
+    assert (total[inflow > 0] <= n_air_init).all()
+    new_flames = np.diff(np.array(log["n_flame"]), prepend=0).clip(min=0)
+    previous = np.concatenate([[n_air_init], total[:-1]])
+    assert (total <= np.maximum(previous, n_air_init) + new_flames).all()
+    assert total[-1] <= n_air_init  # once the flames are out, the cap holds outright
+    assert log["n_flame"][-1] > 0

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit, prange
 
 from ..particles import AIR, FLAME, NO_FACE, WALL, Particles
 from ..scene.schema import FACE_NAMES
@@ -31,11 +32,29 @@ class StepEvents:
         self.wall_corrections += other.wall_corrections
 
 
+@njit(parallel=True, cache=True)
+def _near_faces(pos, n, box, reach, out):
+    for i in prange(n):
+        near = False
+        for a in range(3):
+            if pos[i, a] < reach or box[a] - pos[i, a] < reach:
+                near = True
+        out[i] = near
+
+
+def near_faces(position: np.ndarray, box, reach: float) -> np.ndarray:
+    """Rows of points closer than `reach` to any face of the box, or outside it."""
+    mask = np.empty(len(position), np.bool_)
+    _near_faces(position, len(position), np.asarray(box, np.float64), float(reach), mask)
+    return np.flatnonzero(mask)
+
+
 class StepContext:
     """What a boundary rule sees and may change during one step's boundary stage."""
 
     def __init__(self, particles: Particles, pair, box, rng: np.random.Generator,
-                 n_air_init: int, r_air: float, air_mass: float, T_a: float, time: float, dt: float):
+                 n_air_init: int, r_air: float, air_mass: float, T_a: float, time: float, dt: float,
+                 reach: float | None = None):
         self.particles = particles
         self.pair = pair  # rows [0, n_start) hold this step's pair-pass results
         self.box = np.asarray(box, np.float64)
@@ -51,6 +70,17 @@ class StepContext:
         self.events = StepEvents()
         kind = particles.kind
         self.n_fluid = int(np.count_nonzero(kind != WALL))  # pending included
+        r_max = float(particles.radius.max()) if particles.n else r_air
+        self.reach = 6.0 * r_max if reach is None else reach
+        self._near = None
+
+    @property
+    def near(self) -> np.ndarray:
+        """Rows of [0, n_start) within `reach` of a face or outside the box: the only rows a
+        boundary rule needs to look at (a thin shell instead of the whole domain)."""
+        if self._near is None:
+            self._near = near_faces(self.particles.position[: self.n_start], self.box, self.reach)
+        return self._near
 
     # -- queries ----------------------------------------------------------------------------
     def alive_fluid(self) -> np.ndarray:
@@ -100,6 +130,7 @@ class BoundaryRule:
 
     name = "rule"
     order = 0
+    reach_factor = 2.0  # the rule looks at particles within this many radii of its faces
 
     def __init__(self, faces: list[int], scene, lattice):
         self.faces = list(faces)

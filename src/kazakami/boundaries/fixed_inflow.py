@@ -30,15 +30,17 @@ class FixedInflow(BoundaryRule):
         r = ctx.r_air
         sep = 2.0 * r * self.lattice_spacing_factor
         cfg = self.scene.boundary.inflow
+        pending = [p.position[p.pending]]
         for _ in range(wanted):
             face = self.faces[int(ctx.rng.integers(len(self.faces)))]
-            pending_pos = p.position[p.pending]
+            obstacles = np.concatenate(pending)
             tries = ctx.rng.random((cfg.tries, 3)) * ctx.box
             place_at_distance(tries, face, ctx.box, -r)
-            ok = accept(tries, np.full(cfg.tries, sep), np.full(cfg.tries, -1), pending_pos,
-                        np.arange(len(pending_pos)), 1)
+            ok = accept(tries, np.full(cfg.tries, sep), np.full(cfg.tries, -1), obstacles,
+                        np.arange(len(obstacles)), 1)
             chosen = tries[np.argmax(ok)] if ok.any() else tries[-1]
             ctx.add_inflow(face, chosen, cfg.speed * inward_normal(face))
+            pending.append(chosen[None, :])
 
     @property
     def lattice_spacing_factor(self) -> float:

@@ -6,17 +6,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import BoundaryRule, StepContext
+from .base import WALL, BoundaryRule, StepContext
 from .faces import signed_distance
 
 
 def leaving(ctx: StepContext, face: int) -> np.ndarray:
     """Rows of fluid, non-pending particles that have left `face` (`d_b < -r`)."""
     p = ctx.particles
-    n = ctx.n_start
-    gone = ctx.alive_fluid() & ~p.pending[:n]
-    gone &= signed_distance(p.position[:n], face, ctx.box) < -p.radius[:n]
-    return np.flatnonzero(gone)
+    rows = ctx.near
+    gone = (p.kind[rows] != WALL) & ~ctx.doomed[rows] & ~p.pending[rows]
+    gone &= signed_distance(p.position[rows], face, ctx.box) < -p.radius[rows]
+    return rows[gone]
 
 
 class Outflow(BoundaryRule):

@@ -29,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..physics.terms import radius_from_temperature, rest_density
-from .base import BoundaryRule, StepContext
+from .base import WALL, BoundaryRule, StepContext
 from .exclusion import accept
 from .faces import inside_rectangle, signed_distance
 
@@ -63,53 +63,49 @@ class UpwindInflow(BoundaryRule):
         super().__init__(faces, scene, lattice)
         self.cfg = scene.boundary.upwind
         self.rho_0 = rest_density(scene.air.spacing_factor, scene.model.weight)
+        # candidates within c_near r; obstacles around traces up to ~2 r outside
+        self.reach_factor = self.cfg.c_near + 3.0
 
     def apply(self, ctx: StepContext) -> None:
         if ctx.room() <= 0:
             return
         p, cfg = ctx.particles, self.cfg
-        n = ctx.n_start
+        near = ctx.near  # candidates lie within c_near r of a face
         smoothed = cfg.variant == "smoothed"
-        vel = ctx.pair.u_avg[:n] if smoothed else p.velocity[:n]
-        eligible = ctx.alive_fluid() & ~p.pending[:n]
-        pos, radius = p.position[:n], p.radius[:n]
-        rows, faces, d_b, u_n = [], [], [], []
-        for face in self.faces:
-            r_, d_, un_ = upwind_candidates(pos, vel, radius, ctx.pair.density[:n], eligible,
-                                            face, ctx.box, cfg.c_near, cfg.c_dens, self.rho_0,
-                                            cfg.v_min)
-            rows.append(r_)
-            faces.append(np.full(len(r_), face))
-            d_b.append(d_)
-            u_n.append(un_)
-        rows = np.concatenate(rows)
-        if len(rows) == 0:
+        vel = (ctx.pair.u_avg if smoothed else p.velocity)[near]
+        eligible = (p.kind[near] != WALL) & ~ctx.doomed[near] & ~p.pending[near]
+        pos, radius, density = p.position[near], p.radius[near], ctx.pair.density[near]
+        found = [upwind_candidates(pos, vel, radius, density, eligible, face, ctx.box,
+                                   cfg.c_near, cfg.c_dens, self.rho_0, cfg.v_min)
+                 for face in self.faces]
+        local = np.concatenate([f[0] for f in found])  # rows of `near`
+        if len(local) == 0:
             return
-        faces, d_b, u_n = np.concatenate(faces), np.concatenate(d_b), np.concatenate(u_n)
-        u = vel[rows]
+        faces = np.concatenate([np.full(len(f[0]), face) for f, face in zip(found, self.faces)])
+        d_b = np.concatenate([f[1] for f in found])
+        u_n = np.concatenate([f[2] for f in found])
+        u = vel[local]
         order = np.argsort(-np.linalg.norm(u, axis=1), kind="stable")  # fastest first
-        rows, faces, d_b, u_n, u = rows[order], faces[order], d_b[order], u_n[order], u[order]
+        local, faces, d_b, u_n, u = local[order], faces[order], d_b[order], u_n[order], u[order]
+        rows = near[local]
         T = p.temperature[rows]
+        r_src = radius[local]
         r_new = radius_from_temperature(ctx.air_mass, T, self.scene.model.k)
-        traced = back_trace(pos[rows], u, d_b, u_n, radius[rows], r_new,
-                            self.scene.air.spacing_factor)
+        c_dis = self.scene.air.spacing_factor
+        traced = back_trace(pos[local], u, d_b, u_n, r_src, r_new, c_dis)
         inside = np.zeros(len(rows), bool)
         for face in self.faces:
             sel = faces == face
             inside[sel] = inside_rectangle(traced[sel], face, ctx.box)
-        rows, faces, u, T, r_new, traced, src_r = (
-            a[inside] for a in (rows, faces, u, T, r_new, traced, radius[rows]))
-        if smoothed:
-            reach = (self.cfg.c_near + 4.0) * float(p.radius.max())
-            near = np.zeros(p.n, bool)
-            for face in self.faces:
-                near |= signed_distance(p.position, face, ctx.box) < reach
-            near &= ~ctx.doomed[: p.n]
-            obstacle_rows = np.flatnonzero(near)
-        else:
-            obstacle_rows = np.flatnonzero(p.pending)
-        ok = accept(traced, 2.0 * src_r * self.scene.air.spacing_factor, rows,
-                    p.position[obstacle_rows], obstacle_rows, ctx.room())
+        rows, faces, u, T, r_new, r_src, traced = (
+            a[inside] for a in (rows, faces, u, T, r_new, r_src, traced))
+        added = np.arange(ctx.n_start, p.n)  # pending rows made earlier this step
+        if smoothed:  # any particle: fluid, pending or wall
+            obstacles = np.concatenate([near[~ctx.doomed[near]], added])
+        else:  # pending inflow particles only (§5.3)
+            obstacles = np.concatenate([near[p.pending[near]], added])
+        ok = accept(traced, 2.0 * r_src * c_dis, rows, p.position[obstacles], obstacles,
+                    ctx.room())
         for face in self.faces:
             sel = ok & (faces == face)
             if sel.any():

@@ -18,10 +18,10 @@ class WallSafety(BoundaryRule):
 
     def apply(self, ctx: StepContext) -> None:
         p = ctx.particles
-        fluid = p.kind != WALL
+        rows = ctx.near[p.kind[ctx.near] != WALL]
         for face in self.faces:
             axis = face // 2
-            crossed = np.flatnonzero(fluid & (signed_distance(p.position, face, ctx.box) < 0.0))
+            crossed = rows[signed_distance(p.position[rows], face, ctx.box) < 0.0]
             if len(crossed) == 0:
                 continue
             p.position[crossed, axis] = 0.0 if face % 2 == 0 else ctx.box[axis]
