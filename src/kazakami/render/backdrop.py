@@ -25,53 +25,98 @@ def pixel_rays(camera: Camera) -> np.ndarray:
     return d / np.linalg.norm(d, axis=2, keepdims=True)
 
 
-def backdrop(camera: Camera, settings, domain_size, light=None) -> np.ndarray:
-    """Sky and ground colour per pixel, (H, W, 3) float64 in [0, 1].
+class Backdrop:
+    """Sky, ground and outline for one camera, computed once and reused for
+    every frame; only the fire's glow on the ground changes per frame.
 
-    ``light`` is ``None`` or ``(position (3,), power (3,))``: a point light
-    standing in for the fire, which tints the ground around it.
+    Arrays: ``base`` (H, W, 3) display colour with the outline blended in;
+    ``hit`` (H, W) bool ground pixels; ``points`` (G, 3) ground points of
+    those pixels; ``keep`` (G, 1) factor (fog x outline transparency) that
+    scales light added to them.
     """
-    H, W = camera.height, camera.width
-    bg = np.asarray(settings.background, dtype=np.float64)
-    out = np.broadcast_to(bg, (H, W, 3)).copy()
-    eye = camera.eye
-    if not settings.ground or eye[1] <= 0.0:
-        return out
-    d = pixel_rays(camera)
-    hit = d[..., 1] < -1e-9
-    if not hit.any():
-        return out
-    t = -eye[1] / d[hit][:, 1]
-    p = eye[None, :] + t[:, None] * d[hit]
-    L = np.asarray(domain_size, dtype=np.float64)
-    col = np.broadcast_to(np.asarray(settings.ground_color, np.float64), p.shape).copy()
 
-    if settings.ground_grid > 0:
-        # Anti-aliased grid lines: width grows with the pixel footprint on the
-        # ground, and the lines fade out once they get denser than a pixel.
-        sp = settings.ground_grid
-        pix = 2.0 * camera.tan_v / H
-        foot = t * pix / np.maximum(-d[hit][:, 1], 0.05)
-        width = np.maximum(0.02 * sp, foot)
-        line = np.zeros(len(t))
-        for a in (0, 2):
-            dist = np.abs((p[:, a] / sp + 0.5) % 1.0 - 0.5) * sp
-            line = np.maximum(line, np.clip(1.0 - dist / width, 0.0, 1.0))
-        line *= np.clip(1.5 - foot / (0.25 * sp), 0.0, 1.0)
-        col += 0.05 * line[:, None]
+    def __init__(self, camera: Camera, settings, domain_size):
+        H, W = camera.height, camera.width
+        bg = np.asarray(settings.background, dtype=np.float64)
+        base = np.broadcast_to(bg, (H, W, 3)).copy()
+        self.hit = np.zeros((H, W), bool)
+        self.points = np.zeros((0, 3))
+        fog = np.zeros((0, 1))
+        eye = camera.eye
+        L = np.asarray(domain_size, dtype=np.float64)
+        if settings.ground and eye[1] > 0.0:
+            d = pixel_rays(camera)
+            self.hit = d[..., 1] < -1e-9
+            dh = d[self.hit]
+            t = -eye[1] / dh[:, 1]
+            p = eye[None, :] + t[:, None] * dh
+            col = np.broadcast_to(np.asarray(settings.ground_color, np.float64), p.shape).copy()
+            if settings.ground_grid > 0:
+                # Anti-aliased grid lines: width grows with the pixel footprint
+                # on the ground, and the lines fade out once they get denser
+                # than a few pixels.
+                sp = settings.ground_grid
+                pix = 2.0 * camera.tan_v / H
+                foot = t * pix / np.maximum(-dh[:, 1], 0.05)
+                width = np.maximum(0.02 * sp, foot)
+                line = np.zeros(len(t))
+                for a in (0, 2):
+                    dist = np.abs((p[:, a] / sp + 0.5) % 1.0 - 0.5) * sp
+                    line = np.maximum(line, np.clip(1.0 - dist / width, 0.0, 1.0))
+                line *= np.clip(1.5 - foot / (0.25 * sp), 0.0, 1.0)
+                col += 0.05 * line[:, None]
+            # Fade the ground into the sky with distance: a soft horizon.
+            fog = np.exp(-t / (4.0 * float(np.linalg.norm(L))))[:, None]
+            base[self.hit] = np.clip(fog * col + (1.0 - fog) * bg, 0.0, 1.0)
+            self.points = p
+        keep = np.ones((H, W, 1))
+        if settings.outline and settings.outline_opacity > 0:
+            a = (settings.outline_opacity * outline_alpha(camera, L))[..., None]
+            base = base * (1.0 - a) + np.asarray(settings.outline_color)[None, None, :] * a
+            keep = 1.0 - a
+        self.base = base
+        self.keep = fog * keep[self.hit]
+        self.fire_light = settings.fire_light
+        self.exposure = settings.exposure
 
-    if light is not None and settings.fire_light > 0:
+    def render(self, light=None) -> np.ndarray:
+        """Backdrop (H, W, 3) float64 in [0, 1] for this frame.
+
+        ``light``: ``None`` or ``(position (3,), power (3,))``, a point light
+        standing in for the fire, which tints the ground around it.
+        """
+        if light is None or self.fire_light <= 0 or len(self.points) == 0:
+            return self.base
         lp, power = light
-        v = lp[None, :] - p
+        v = np.asarray(lp)[None, :] - self.points
         r2 = np.einsum("ij,ij->i", v, v) + 1.0  # +1 avoids the singularity
         cos = np.clip(v[:, 1] / np.sqrt(r2), 0.0, 1.0)
-        irr = (settings.fire_light * 0.5 / (4.0 * np.pi)) * (cos / r2)[:, None] * power[None, :]
-        col += tone_map(irr, settings.exposure)
+        irr = (self.fire_light * 0.05 / (4.0 * np.pi)) * (cos / r2)[:, None] * np.asarray(power)[None, :]
+        out = self.base.copy()
+        out[self.hit] = np.minimum(out[self.hit] + self.keep * tone_map(irr, self.exposure), 1.0)
+        return out
 
-    # Fade the ground into the sky with distance so the horizon is soft.
-    fog = np.exp(-t / (4.0 * float(np.linalg.norm(L))))[:, None]
-    out[hit] = np.clip(fog * col + (1.0 - fog) * bg, 0.0, 1.0)
-    return out
+
+_CACHE: dict = {}
+
+
+def get_backdrop(camera: Camera, settings, domain_size) -> Backdrop:
+    """:class:`Backdrop` for this camera and settings, cached (a few entries)
+    because a run renders many frames with the same view."""
+    key = (
+        tuple(camera.eye), tuple(camera.forward), tuple(camera.up), camera.tan_h, camera.tan_v,
+        camera.width, camera.height, tuple(np.asarray(domain_size, float)),
+        settings.model_dump_json(include={
+            "background", "ground", "ground_color", "ground_grid", "fire_light",
+            "outline", "outline_color", "outline_opacity", "exposure",
+        }),
+    )
+    bd = _CACHE.get(key)
+    if bd is None:
+        if len(_CACHE) >= 4:
+            _CACHE.pop(next(iter(_CACHE)))
+        bd = _CACHE[key] = Backdrop(camera, settings, domain_size)
+    return bd
 
 
 _EDGES = [

@@ -89,11 +89,22 @@ def make_camera(settings: CameraSettings, domain_size, width: int, height: int) 
     to_eye = np.array([-math.sin(az) * math.cos(el), math.sin(el), -math.cos(az) * math.cos(el)])
     f, r, u = _basis(-to_eye, up_hint)
     corners = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], float) * L
-    v = corners - target
-    x, y, z = v @ r, v @ u, v @ f
     m = settings.margin
-    # Corner at camera depth D + z must satisfy |x| <= tan_h (D + z) / m, same for y.
-    dist = max(float(np.max(np.abs(x) * m / tan_h - z)), float(np.max(np.abs(y) * m / tan_v - z)))
-    dist = max(dist, 1e-3 + float(np.max(-z)))  # keep the whole box in front of the eye
-    eye = target - f * dist
+    centre = target.copy()
+    for it in range(4):
+        v = corners - centre
+        x, y, z = v @ r, v @ u, v @ f
+        # Corner at camera depth D + z must satisfy |x| <= tan_h (D + z) / m, same for y.
+        dist = max(float(np.max(np.abs(x) * m / tan_h - z)), float(np.max(np.abs(y) * m / tan_v - z)))
+        dist = max(dist, 1e-3 + float(np.max(-z)))  # keep the whole box in front of the eye
+        if settings.target is not None or it == 3:
+            break
+        # Perspective makes the picture lopsided (the near face looms); shift
+        # the aim so the projected box sits in the middle of the frame.
+        depth = dist + z
+        px, py = x / (depth * tan_h), y / (depth * tan_v)
+        cx = 0.5 * (px.min() + px.max())
+        cy = 0.5 * (py.min() + py.max())
+        centre = centre + dist * (cx * tan_h * r + cy * tan_v * u)
+    eye = centre - f * dist
     return Camera(eye, f, r, u, tan_h, tan_v, width, height)

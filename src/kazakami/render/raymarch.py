@@ -12,9 +12,11 @@ and to the ground plane, then marched front to back with a fixed step:
 
 where a(x) is the absorbing volume fraction and e(x) the emitted radiance
 density, both trilinearly interpolated.  Marching stops once T < 1e-3.
-The result is composited later (see :mod:`kazakami.render.frame`) as
-``tone(E) + S + T * backdrop``, so a pixel whose ray meets no material keeps
-the backdrop colour exactly.
+Blocks of ``BLOCK``^3 voxels known to be empty are skipped whole; samples
+stay on the same lattice along the ray, so skipping does not change the
+image.  The result is composited later (see :mod:`kazakami.render.frame`)
+as ``tone(E) + S + T * backdrop``, so a pixel whose ray meets no material
+keeps the backdrop colour exactly.
 """
 
 from __future__ import annotations
@@ -25,14 +27,20 @@ import numpy as np
 from numba import njit, prange
 
 T_CUTOFF = 1e-3
+BLOCK = 4
 
 
 @njit(parallel=True, cache=True)
 def _march_kernel(
-    g, origin, inv_vox, box_lo, box_hi, eye, fwd, right, up, tan_h, tan_v,
+    g, occ, origin, inv_vox, box_lo, box_hi, eye, fwd, right, up, tan_h, tan_v,
     width, height, row_order, dt, extinction, smoke, clip_ground,
 ):
     nx, ny, nz = g.shape[0], g.shape[1], g.shape[2]
+    flat = g.reshape(-1)
+    sz = 4
+    sy = nz * 4
+    sx = ny * nz * 4
+    inv_b = 1.0 / BLOCK
     emit = np.zeros((height, width, 3), np.float32)
     scat = np.zeros((height, width, 3), np.float32)
     trans = np.ones((height, width), np.float32)
@@ -78,12 +86,14 @@ def _march_kernel(
             du0 = d[0] * dt * inv_vox
             du1 = d[1] * dt * inv_vox
             du2 = d[2] * dt * inv_vox
-            nstep = int((t1 - t0) / dt) + 1
-            h = 0.5  # sample at the middle of each step
-            for s in range(nstep):
+            span = t1 - t0
+            nstep = int(span / dt) + 1
+            s = 0
+            while s < nstep:
                 seg = dt
+                h = 0.5  # sample at the middle of each step
                 if s == nstep - 1:
-                    seg = (t1 - t0) - (nstep - 1) * dt
+                    seg = span - (nstep - 1) * dt
                     if seg <= 0.0:
                         break
                     h = 0.5 * seg / dt
@@ -94,52 +104,73 @@ def _march_kernel(
                 j = int(math.floor(v1))
                 k = int(math.floor(v2))
                 if i < 0 or j < 0 or k < 0 or i > nx - 2 or j > ny - 2 or k > nz - 2:
+                    s += 1
+                    continue
+                bi = i // BLOCK
+                bj = j // BLOCK
+                bk = k // BLOCK
+                if occ[bi, bj, bk] == 0:
+                    # Jump to the first lattice sample past this empty block.
+                    texit = 1e30
+                    for a, v, dv, b in ((0, v0, du0, bi), (1, v1, du1, bj), (2, v2, du2, bk)):
+                        if dv > 1e-12:
+                            texit = min(texit, ((b + 1) * BLOCK - v) / dv)
+                        elif dv < -1e-12:
+                            texit = min(texit, (b * BLOCK - v) / dv)
+                    jump = int(math.floor(texit))
+                    s += jump + 1 if jump > 0 else 1
                     continue
                 fx = v0 - i
                 fy = v1 - j
                 fz = v2 - k
-                w000 = (1 - fx) * (1 - fy) * (1 - fz)
-                w001 = (1 - fx) * (1 - fy) * fz
-                w010 = (1 - fx) * fy * (1 - fz)
-                w011 = (1 - fx) * fy * fz
-                w100 = fx * (1 - fy) * (1 - fz)
-                w101 = fx * (1 - fy) * fz
-                w110 = fx * fy * (1 - fz)
+                gx = 1.0 - fx
+                gy = 1.0 - fy
+                gz = 1.0 - fz
+                w000 = gx * gy * gz
+                w001 = gx * gy * fz
+                w010 = gx * fy * gz
+                w011 = gx * fy * fz
+                w100 = fx * gy * gz
+                w101 = fx * gy * fz
+                w110 = fx * fy * gz
                 w111 = fx * fy * fz
-                c000 = g[i, j, k]
-                c001 = g[i, j, k + 1]
-                c010 = g[i, j + 1, k]
-                c011 = g[i, j + 1, k + 1]
-                c100 = g[i + 1, j, k]
-                c101 = g[i + 1, j, k + 1]
-                c110 = g[i + 1, j + 1, k]
-                c111 = g[i + 1, j + 1, k + 1]
-                a = (w000 * c000[0] + w001 * c001[0] + w010 * c010[0] + w011 * c011[0]
-                     + w100 * c100[0] + w101 * c101[0] + w110 * c110[0] + w111 * c111[0])
-                r = (w000 * c000[1] + w001 * c001[1] + w010 * c010[1] + w011 * c011[1]
-                     + w100 * c100[1] + w101 * c101[1] + w110 * c110[1] + w111 * c111[1])
-                gg = (w000 * c000[2] + w001 * c001[2] + w010 * c010[2] + w011 * c011[2]
-                      + w100 * c100[2] + w101 * c101[2] + w110 * c110[2] + w111 * c111[2])
-                b = (w000 * c000[3] + w001 * c001[3] + w010 * c010[3] + w011 * c011[3]
-                     + w100 * c100[3] + w101 * c101[3] + w110 * c110[3] + w111 * c111[3])
-                if a <= 0.0 and r <= 0.0 and gg <= 0.0 and b <= 0.0:
+                o = i * sx + j * sy + k * sz
+                acc0 = 0.0
+                acc1 = 0.0
+                acc2 = 0.0
+                acc3 = 0.0
+                for c in range(4):
+                    v = (w000 * flat[o + c] + w001 * flat[o + sz + c]
+                         + w010 * flat[o + sy + c] + w011 * flat[o + sy + sz + c]
+                         + w100 * flat[o + sx + c] + w101 * flat[o + sx + sz + c]
+                         + w110 * flat[o + sx + sy + c] + w111 * flat[o + sx + sy + sz + c])
+                    if c == 0:
+                        acc0 = v
+                    elif c == 1:
+                        acc1 = v
+                    elif c == 2:
+                        acc2 = v
+                    else:
+                        acc3 = v
+                s += 1
+                if acc0 <= 0.0 and acc1 <= 0.0 and acc2 <= 0.0 and acc3 <= 0.0:
                     continue
-                tau = extinction * a * seg
+                tau = extinction * acc0 * seg
                 if tau > 1e-6:
                     alpha = 1.0 - math.exp(-tau)
                     ew = tr * seg * alpha / tau
                 else:
                     alpha = tau
                     ew = tr * seg
-                er += ew * r
-                eg += ew * gg
-                eb += ew * b
+                er += ew * acc1
+                eg += ew * acc2
+                eb += ew * acc3
                 sa = tr * alpha
                 sr += sa * smoke[0]
                 sg += sa * smoke[1]
                 sb += sa * smoke[2]
                 tr *= 1.0 - alpha
-                if tr < 1e-3:
+                if tr < T_CUTOFF:
                     break
             emit[row, col, 0] = er
             emit[row, col, 1] = eg
@@ -158,15 +189,19 @@ def row_order(height: int, groups: int = 16) -> np.ndarray:
     return np.concatenate([np.arange(s, height, groups) for s in range(groups)]).astype(np.int64)
 
 
-def march(g, grid, box_lo, box_hi, camera, step: float, extinction: float, smoke, clip_ground: bool):
+def march(g, occ, grid, box_lo, box_hi, camera, step: float, extinction: float, smoke, clip_ground: bool):
     """Ray-march the shaded grid ``g`` (nx, ny, nz, 4) float32.
 
-    ``box_lo`` / ``box_hi`` (3,) bound the region worth marching (world
-    coordinates).  Returns ``(emitted (H,W,3) f32 linear, scattered (H,W,3)
-    f32 display, transmittance (H,W) f32)``.
+    ``occ`` (ceil(nx/BLOCK), ceil(ny/BLOCK), ceil(nz/BLOCK)) uint8 is non-zero
+    for blocks whose voxels a trilinear sample may need (see
+    :func:`kazakami.render.splat.shade`).  ``box_lo`` / ``box_hi`` (3,)
+    bound the region worth marching (world coordinates).  Returns
+    ``(emitted (H,W,3) f32 linear, scattered (H,W,3) f32 display,
+    transmittance (H,W) f32)``.
     """
     return _march_kernel(
         g,
+        occ,
         np.ascontiguousarray(grid.origin, np.float64),
         1.0 / grid.voxel,
         np.asarray(box_lo, np.float64),

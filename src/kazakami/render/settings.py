@@ -27,13 +27,13 @@ Colour = tuple[float, float, float]
 # and cold remains emit nothing and show only as absorbing smoke.
 DEFAULT_RAMP: list[tuple[float, float, float, float]] = [
     (288.0, 0.0, 0.0, 0.0),
-    (650.0, 0.0, 0.0, 0.0),
-    (850.0, 0.10, 0.012, 0.002),
-    (1050.0, 0.45, 0.07, 0.008),
-    (1250.0, 1.10, 0.28, 0.04),
-    (1450.0, 2.00, 0.80, 0.16),
-    (1650.0, 3.20, 1.90, 0.60),
-    (1800.0, 4.20, 3.30, 1.80),
+    (600.0, 0.0, 0.0, 0.0),
+    (800.0, 0.30, 0.005, 0.0),
+    (1000.0, 1.00, 0.045, 0.0),
+    (1200.0, 2.20, 0.30, 0.02),
+    (1400.0, 4.00, 1.20, 0.15),
+    (1600.0, 7.00, 3.80, 1.00),
+    (1800.0, 12.0, 9.00, 5.00),
 ]
 
 
@@ -69,10 +69,13 @@ class RenderSettings(_Strict):
     height: int = Field(360, ge=8, le=8192, description="image height, pixels")
     camera: CameraSettings = Field(default_factory=CameraSettings)
 
-    voxel_size: float = Field(0.25, gt=0.0, description="edge of a density voxel, length units")
+    voxel_size: float = Field(0.3, gt=0.0, description="edge of a density voxel, length units")
+    smoothing: int = Field(
+        1, ge=0, le=8, description="binomial blur passes after splatting (each widens particles)"
+    )
     step: float = Field(0.5, gt=0.05, le=2.0, description="ray-march step in voxel sizes")
 
-    exposure: float = Field(1.0, gt=0.0, description="multiplies emitted radiance before the tone curve")
+    exposure: float = Field(1.2, gt=0.0, description="multiplies emitted radiance before the tone curve")
     emission: float = Field(1.0, ge=0.0, description="emission strength per unit volume fraction and length")
     extinction: float = Field(
         2.5, ge=0.0, description="absorption coefficient (1/length) of material at volume fraction 1"
@@ -83,7 +86,7 @@ class RenderSettings(_Strict):
         "temperatures increasing; clamped outside the stops",
     )
     smoke_color: Colour = Field(
-        (0.05, 0.045, 0.04), description="colour of ambient light scattered by opaque smoke"
+        (0.09, 0.08, 0.07), description="colour of ambient light scattered by opaque smoke"
     )
 
     background: Colour = Field((0.30, 0.34, 0.40), description="sky colour where rays meet nothing")
@@ -93,7 +96,7 @@ class RenderSettings(_Strict):
     fire_light: float = Field(1.0, ge=0.0, description="strength of the fire's glow on the ground; 0 = none")
     outline: bool = Field(True, description="draw the domain box outline")
     outline_color: Colour = Field((1.0, 1.0, 1.0), description="outline colour")
-    outline_opacity: float = Field(0.22, ge=0.0, le=1.0, description="outline opacity")
+    outline_opacity: float = Field(0.15, ge=0.0, le=1.0, description="outline opacity")
 
     hot_air: bool = Field(False, description="also splat hot air particles")
     hot_air_threshold: float = Field(

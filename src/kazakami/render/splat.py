@@ -39,18 +39,19 @@ class Grid:
         return self.origin + np.asarray(self.shape, dtype=np.float64) * self.voxel
 
 
-def make_grid(domain_size, voxel: float) -> Grid:
-    """Grid over [0,Lx]x[0,Ly]x[0,Lz] (``domain_size`` (3,)) plus the margin."""
+def make_grid(domain_size, voxel: float, margin: int = MARGIN) -> Grid:
+    """Grid over [0,Lx]x[0,Ly]x[0,Lz] (``domain_size`` (3,)) plus ``margin``
+    voxels on each side."""
     L = np.asarray(domain_size, dtype=np.float64).reshape(3)
     if np.any(~np.isfinite(L)) or np.any(L <= 0):
         raise ValueError(f"domain_size must be three positive lengths, got {L.tolist()}")
-    n = np.ceil(L / voxel - 1e-9).astype(np.int64) + 2 * MARGIN
+    n = np.ceil(L / voxel - 1e-9).astype(np.int64) + 2 * margin
     if int(np.prod(n)) > MAX_VOXELS:
         raise ValueError(
             f"voxel_size {voxel} gives a {n[0]}x{n[1]}x{n[2]} grid for domain {L.tolist()}; "
             "use a larger voxel_size"
         )
-    return Grid(np.full(3, -MARGIN * voxel), float(voxel), (int(n[0]), int(n[1]), int(n[2])))
+    return Grid(np.full(3, -margin * voxel), float(voxel), (int(n[0]), int(n[1]), int(n[2])))
 
 
 def particle_weights(frame: dict, settings, voxel: float):
@@ -163,19 +164,87 @@ def splat(pos, w_abs, w_emit, temp, grid: Grid) -> np.ndarray:
 
 
 @njit(parallel=True, cache=True)
-def _shade_kernel(g, lut, t_min, t_scale, emission):
+def _blur_kernel(g, lo, hi, passes):
+    # Binomial [1, 2, 1] / 4 along each axis in turn, channels 0-2, inside
+    # the block lo..hi (exclusive); the block ends reflect, which conserves
+    # the sums.  prange runs over the lines across the blurred axis.
+    x0, y0, z0 = lo[0], lo[1], lo[2]
+    x1, y1, z1 = hi[0], hi[1], hi[2]
+    for _ in range(passes):
+        for i in prange(x0, x1):  # along z
+            for j in range(y0, y1):
+                for c in range(3):
+                    prev = g[i, j, z0, c]
+                    for k in range(z0, z1):
+                        cur = g[i, j, k, c]
+                        nxt = g[i, j, k + 1, c] if k + 1 < z1 else cur
+                        g[i, j, k, c] = 0.5 * cur + 0.25 * (prev + nxt)
+                        prev = cur
+        for i in prange(x0, x1):  # along y
+            for k in range(z0, z1):
+                for c in range(3):
+                    prev = g[i, y0, k, c]
+                    for j in range(y0, y1):
+                        cur = g[i, j, k, c]
+                        nxt = g[i, j + 1, k, c] if j + 1 < y1 else cur
+                        g[i, j, k, c] = 0.5 * cur + 0.25 * (prev + nxt)
+                        prev = cur
+        for j in prange(y0, y1):  # along x
+            for k in range(z0, z1):
+                for c in range(3):
+                    prev = g[x0, j, k, c]
+                    for i in range(x0, x1):
+                        cur = g[i, j, k, c]
+                        nxt = g[i + 1, j, k, c] if i + 1 < x1 else cur
+                        g[i, j, k, c] = 0.5 * cur + 0.25 * (prev + nxt)
+                        prev = cur
+
+
+def smooth(g: np.ndarray, grid: Grid, pos: np.ndarray, passes: int) -> None:
+    """Blur the splatted channels 0-2 of ``g`` (nx, ny, nz, 4) in place with
+    ``passes`` binomial [1, 2, 1] / 4 passes per axis.
+
+    Each pass adds half a voxel squared to the kernel variance (TSC alone has
+    a quarter), which turns sparse particles into a continuous medium
+    instead of grains.  The ends of the blurred block reflect, so channel
+    sums are conserved.  Only the block around the particles ``pos`` (M, 3)
+    is touched.
+    """
+    if passes <= 0 or len(pos) == 0:
+        return
+    lo, hi = particle_block(grid, pos, passes)
+    _blur_kernel(g, lo, hi, int(passes))
+
+
+def particle_block(grid: Grid, pos: np.ndarray, passes: int) -> tuple[np.ndarray, np.ndarray]:
+    """Voxel index range [lo, hi) (two (3,) int64) that splatting ``pos``
+    (M, 3) and ``passes`` blur passes can have touched."""
+    n = np.asarray(grid.shape, dtype=np.int64)
+    if len(pos) == 0:
+        return np.zeros(3, np.int64), np.zeros(3, np.int64)
+    with np.errstate(invalid="ignore"):
+        cell = np.floor((np.nan_to_num(pos) - grid.origin) / grid.voxel).astype(np.int64)
+    lo = np.clip(cell.min(axis=0) - 2 - passes, 0, n - 1)
+    hi = np.clip(cell.max(axis=0) + 3 + passes, 1, n)
+    return lo.astype(np.int64), hi.astype(np.int64)
+
+
+@njit(parallel=True, cache=True)
+def _shade_kernel(g, lut, t_min, t_scale, emission, block, origin, voxel, r_lo, r_hi):
     nx, ny, nz = g.shape[0], g.shape[1], g.shape[2]
     nl = lut.shape[0]
     lo = np.full((nx, 3), 1 << 30, np.int64)
     hi = np.full((nx, 3), -1, np.int64)
-    for i in prange(nx):
-        for j in range(ny):
-            for k in range(nz):
-                cell = g[i, j, k]
-                a = cell[0]
-                e = cell[1]
+    power = np.zeros((nx, 3))  # emitted radiance summed per x slice
+    moment = np.zeros((nx, 3))  # luminance-weighted position sums
+    occ = np.zeros(((nx + block - 1) // block, (ny + block - 1) // block, (nz + block - 1) // block), np.uint8)
+    for i in prange(r_lo[0], r_hi[0]):
+        for j in range(r_lo[1], r_hi[1]):
+            for k in range(r_lo[2], r_hi[2]):
+                a = g[i, j, k, 0]
+                e = g[i, j, k, 1]
                 if e > 0.0:
-                    t = (cell[2] / e - t_min) * t_scale
+                    t = (g[i, j, k, 2] / e - t_min) * t_scale
                     if t < 0.0:
                         t = 0.0
                     elif t > nl - 1:
@@ -185,38 +254,84 @@ def _shade_kernel(g, lut, t_min, t_scale, emission):
                         m = nl - 2
                     f = t - m
                     s = e * emission
-                    cell[1] = s * ((1.0 - f) * lut[m, 0] + f * lut[m + 1, 0])
-                    cell[2] = s * ((1.0 - f) * lut[m, 1] + f * lut[m + 1, 1])
-                    cell[3] = s * ((1.0 - f) * lut[m, 2] + f * lut[m + 1, 2])
+                    r = s * ((1.0 - f) * lut[m, 0] + f * lut[m + 1, 0])
+                    gg = s * ((1.0 - f) * lut[m, 1] + f * lut[m + 1, 1])
+                    b = s * ((1.0 - f) * lut[m, 2] + f * lut[m + 1, 2])
+                    g[i, j, k, 1] = r
+                    g[i, j, k, 2] = gg
+                    g[i, j, k, 3] = b
+                    power[i, 0] += r
+                    power[i, 1] += gg
+                    power[i, 2] += b
+                    lum = r + gg + b
+                    moment[i, 0] += lum * (origin[0] + (i + 0.5) * voxel)
+                    moment[i, 1] += lum * (origin[1] + (j + 0.5) * voxel)
+                    moment[i, 2] += lum * (origin[2] + (k + 0.5) * voxel)
                 else:
-                    cell[1] = 0.0
-                    cell[2] = 0.0
-                    cell[3] = 0.0
+                    g[i, j, k, 1] = 0.0
+                    g[i, j, k, 2] = 0.0
+                    g[i, j, k, 3] = 0.0
                 if a > 0.0 or e > 0.0:
-                    if j < lo[i, 1]:
-                        lo[i, 1] = j
-                    if j > hi[i, 1]:
-                        hi[i, 1] = j
-                    if k < lo[i, 2]:
-                        lo[i, 2] = k
-                    if k > hi[i, 2]:
-                        hi[i, 2] = k
                     lo[i, 0] = i
                     hi[i, 0] = i
-    return lo, hi
+                    lo[i, 1] = min(lo[i, 1], j)
+                    hi[i, 1] = max(hi[i, 1], j)
+                    lo[i, 2] = min(lo[i, 2], k)
+                    hi[i, 2] = max(hi[i, 2], k)
+                    # A trilinear sample in voxels (i..i+1, j..j+1, k..k+1)
+                    # is looked up in the block of (i, j, k), so this voxel
+                    # marks its own block and, on a block's low face, the
+                    # block before.  (Concurrent writes all store 1.)
+                    bi, bj, bk = i // block, j // block, k // block
+                    ci = bi - 1 if (i % block == 0 and bi > 0) else bi
+                    cj = bj - 1 if (j % block == 0 and bj > 0) else bj
+                    ck = bk - 1 if (k % block == 0 and bk > 0) else bk
+                    occ[bi, bj, bk] = 1
+                    occ[ci, bj, bk] = 1
+                    occ[bi, cj, bk] = 1
+                    occ[bi, bj, ck] = 1
+                    occ[ci, cj, bk] = 1
+                    occ[ci, bj, ck] = 1
+                    occ[bi, cj, ck] = 1
+                    occ[ci, cj, ck] = 1
+    return lo, hi, power, moment, occ
 
 
-def shade(g: np.ndarray, lut: np.ndarray, t_min: float, t_max: float, emission: float):
+@dataclass
+class Shaded:
+    """What :func:`shade` learns about the grid besides shading it."""
+
+    lo: np.ndarray  # (3,) int, lowest non-empty voxel index per axis
+    hi: np.ndarray  # (3,) int, highest (inclusive)
+    occupancy: np.ndarray  # (bx, by, bz) uint8 per block of BLOCK^3 voxels
+    power: np.ndarray  # (3,) emitted linear RGB radiance x volume
+    centroid: np.ndarray  # (3,) world position, luminance-weighted
+
+
+def shade(
+    g: np.ndarray, lut: np.ndarray, t_min: float, t_max: float, emission: float, grid: Grid,
+    block: int = 4, region=None,
+):
     """Turn splatted channels into (absorber, emitted RGB) in place.
 
     ``g`` (nx, ny, nz, 4) float32 from :func:`splat`; ``lut`` (L, 3) over
-    [t_min, t_max].  Returns the occupied voxel range ``(lo (3,), hi (3,))``
-    inclusive, or ``None`` if the grid is empty.
+    [t_min, t_max].  ``region``: optional voxel range ``(lo, hi)`` (see
+    :func:`particle_block`) outside which ``g`` is known to be empty.
+    Returns a :class:`Shaded`, or ``None`` if the grid is empty.
     """
+    if region is None:
+        region = (np.zeros(3, np.int64), np.asarray(grid.shape, np.int64))
     t_scale = (lut.shape[0] - 1) / max(t_max - t_min, 1e-9)
-    lo, hi = _shade_kernel(g, np.ascontiguousarray(lut, np.float32), float(t_min), float(t_scale), float(emission))
+    lo, hi, power, moment, occ = _shade_kernel(
+        g, np.ascontiguousarray(lut, np.float32), float(t_min), float(t_scale), float(emission),
+        int(block), np.asarray(grid.origin, np.float64), float(grid.voxel),
+        np.asarray(region[0], np.int64), np.asarray(region[1], np.int64),
+    )
     lo = lo.min(axis=0)
     hi = hi.max(axis=0)
     if np.any(hi < lo):
         return None
-    return lo, hi
+    pw = power.sum(axis=0)
+    total = pw.sum()
+    cen = moment.sum(axis=0) / total if total > 0 else 0.5 * (grid.origin + grid.upper)
+    return Shaded(lo, hi, occ, pw * grid.voxel**3, cen)

@@ -1,0 +1,100 @@
+"""Reading a run folder: frame files, the scene file and its ``[render]`` table.
+
+Layout::
+
+    OUT/scene.toml                  resolved scene ([scene] name, fps; [render])
+    OUT/frames/frame_NNNNNN.npz     one per saved frame, written atomically
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydantic import ValidationError
+
+from .settings import RenderSettings
+
+FRAME_RE = re.compile(r"^frame_(\d{6})\.npz$")
+FRAME_KEYS = ("position", "temperature", "radius", "kind", "domain_size")
+
+
+class RenderError(Exception):
+    """Bad input for the renderer (missing folder, no frames, bad settings...).
+
+    The CLI prints the message and exits with status 2.
+    """
+
+
+@dataclass
+class RunInfo:
+    path: Path
+    name: str
+    fps: float
+    settings: RenderSettings
+
+
+def list_frames(run_dir) -> dict[int, Path]:
+    """Frame number -> path of every complete frame file in ``run_dir/frames``.
+
+    Temporary files of a frame being written (``*.tmp*``) do not match the
+    ``frame_NNNNNN.npz`` pattern and are skipped.
+    """
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise RenderError(f"run folder not found: {run_dir}")
+    fdir = run_dir / "frames"
+    if not fdir.is_dir():
+        raise RenderError(f"no frames folder in {run_dir} (expected {fdir})")
+    out = {}
+    for p in fdir.iterdir():
+        m = FRAME_RE.match(p.name)
+        if m and p.is_file():
+            out[int(m.group(1))] = p
+    return dict(sorted(out.items()))
+
+
+def load_frame(path) -> dict:
+    """Load one frame file into a dict of arrays (see the module docstring of
+    :mod:`kazakami.render` for the fields)."""
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            data = {k: z[k] for k in z.files}
+    except Exception as exc:  # truncated file, not an npz, ...
+        raise RenderError(f"cannot read frame file {path}: {exc}") from exc
+    missing = [k for k in FRAME_KEYS if k not in data]
+    if missing:
+        raise RenderError(f"frame file {path} lacks {', '.join(missing)}")
+    return data
+
+
+def read_run(run_dir) -> RunInfo:
+    """Read ``scene.toml`` (optional) of a run: name, fps and render settings."""
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise RenderError(f"run folder not found: {run_dir}")
+    scene_file = run_dir / "scene.toml"
+    doc = {}
+    if scene_file.is_file():
+        try:
+            doc = tomllib.loads(scene_file.read_text())
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise RenderError(f"cannot parse {scene_file}: {exc}") from exc
+    scene = doc.get("scene", {}) if isinstance(doc.get("scene", {}), dict) else {}
+    try:
+        settings = RenderSettings.model_validate(doc.get("render", {}))
+    except ValidationError as exc:
+        raise RenderError(f"bad [render] table in {scene_file}:\n{exc}") from exc
+    fps = settings.fps or scene.get("fps") or 30.0
+    try:
+        fps = float(fps)
+        if fps <= 0:
+            raise ValueError
+    except (TypeError, ValueError):
+        raise RenderError(f"bad [scene] fps in {scene_file}: {scene.get('fps')!r}") from None
+    name = str(scene.get("name") or run_dir.resolve().name)
+    return RunInfo(run_dir, name, fps, settings)
