@@ -5,8 +5,10 @@ A :class:`Camera` holds the eye position and an orthonormal basis
 view.  The ray through pixel centre (row, col) is
 ``forward + x*tan_h*right + y*tan_v*up`` with x, y in [-1, 1]
 (x to the right of the image, y to the top).  The world is right-handed with
-y up, so a front view from the z- side looking toward +z has +x pointing to
-the *left* of the picture, as a real camera placed there would see it.
+y up, so a physical camera on the z- side looking toward +z would show +x on
+the *left*; the paper's figures show the Fig. 9 flame moving to the *right*
+(toward x+), a left-handed view.  ``handedness = "left"`` (the default) mirrors
+the image axis to match the paper; ``"right"`` gives the physical view.
 """
 
 from __future__ import annotations
@@ -82,7 +84,7 @@ def make_camera(settings: CameraSettings, domain_size, width: int, height: int) 
         if np.linalg.norm(target - eye) < 1e-9:
             target = eye + np.array([0.0, 0.0, 1.0])
         f, r, u = _basis(target - eye, up_hint)
-        return Camera(eye, f, r, u, tan_h, tan_v, width, height)
+        return Camera(eye, f, _hand(r, settings), u, tan_h, tan_v, width, height)
 
     az, el = (math.radians(a) for a in _VIEWS[settings.view])
     # Direction from target toward the eye; azimuth 0 puts the eye at z-.
@@ -107,4 +109,9 @@ def make_camera(settings: CameraSettings, domain_size, width: int, height: int) 
         cy = 0.5 * (py.min() + py.max())
         centre = centre + dist * (cx * tan_h * r + cy * tan_v * u)
     eye = centre - f * dist
-    return Camera(eye, f, r, u, tan_h, tan_v, width, height)
+    return Camera(eye, f, _hand(r, settings), u, tan_h, tan_v, width, height)
+
+
+def _hand(right: np.ndarray, settings: CameraSettings) -> np.ndarray:
+    """The image's x axis: mirrored for a left-handed view (see the module docstring)."""
+    return -right if settings.handedness == "left" else right

@@ -60,6 +60,12 @@ class CameraSettings(_Strict):
     up: Vec3 = Field((0.0, 1.0, 0.0), description="up direction (y is up)")
     fov: float = Field(40.0, gt=1.0, lt=170.0, description="vertical field of view, degrees")
     margin: float = Field(1.06, ge=1.0, le=3.0, description="automatic framing slack factor")
+    handedness: Literal["left", "right"] = Field(
+        "left",
+        description="left: image x follows world +x in the front view, as in the paper's "
+        "figures (a left-handed view, z into the screen); right: what a physical camera at "
+        "the eye would see (mirror image)",
+    )
 
 
 class RenderSettings(_Strict):
