@@ -104,7 +104,8 @@ def get_backdrop(camera: Camera, settings, domain_size) -> Backdrop:
     """:class:`Backdrop` for this camera and settings, cached (a few entries)
     because a run renders many frames with the same view."""
     key = (
-        tuple(camera.eye), tuple(camera.forward), tuple(camera.up), camera.tan_h, camera.tan_v,
+        tuple(camera.eye), tuple(camera.forward), tuple(camera.right), tuple(camera.up),
+        camera.tan_h, camera.tan_v,
         camera.width, camera.height, tuple(np.asarray(domain_size, float)),
         settings.model_dump_json(include={
             "background", "ground", "ground_color", "ground_grid", "fire_light",
