@@ -117,7 +117,7 @@ def cmd_info(args) -> int:
           f"(requested {' x '.join(str(v) for v in info['requested_size'])})")
     print(f"lattice      {n[0]} x {n[1]} x {n[2]} positions, spacing {info['spacing']:.6f}")
     print(f"r_air        {info['r_air']:.6f}")
-    print(f"faces        " + ", ".join(f"{f} {r}" for f, r in info["faces"].items()))
+    print("faces        " + ", ".join(f"{f} {r}" for f, r in info["faces"].items()))
     print(f"particles    {info['air']:,} air, {info['wall']:,} wall, {info['flame']:,} flame "
           f"(emitted)")
     print(f"memory       ~{info['memory_estimate_bytes'] / 2**20:,.0f} MiB (estimate)")

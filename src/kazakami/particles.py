@@ -9,6 +9,7 @@ order, so runs stay deterministic. Ids come from a counter and are never reused.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 AIR, FLAME, WALL = 0, 1, 2
 KIND_NAMES = {AIR: "air", FLAME: "flame", WALL: "wall"}
@@ -26,6 +27,28 @@ FIELDS = {
     "pending": (np.bool_, ()),
     "inflow_face": (np.int8, ()),  # face a pending inflow particle enters through
 }
+
+
+@njit(cache=True)
+def _census(kind, pending, velocity, mass, n):
+    air = flame = wall = n_pending = 0
+    v2_max = 0.0
+    energy = 0.0
+    for i in range(n):
+        k = kind[i]
+        if k == WALL:
+            wall += 1
+            continue
+        if pending[i]:
+            n_pending += 1
+        elif k == AIR:
+            air += 1
+        else:
+            flame += 1
+        v2 = velocity[i, 0] ** 2 + velocity[i, 1] ** 2 + velocity[i, 2] ** 2
+        v2_max = max(v2_max, v2)
+        energy += 0.5 * mass[i] * v2
+    return air, flame, wall, n_pending, v2_max**0.5, energy
 
 
 class CapacityError(RuntimeError):
@@ -60,6 +83,13 @@ class Particles:
     def arrays(self) -> dict[str, np.ndarray]:
         """Live views of every field."""
         return {name: a[: self.n] for name, a in self._data.items()}
+
+    def census(self) -> tuple[dict[str, int], float, float]:
+        """Counts (`n_air` excludes pending inflow, which is always air), largest fluid
+        speed and fluid kinetic energy, in one pass."""
+        air, flame, wall, pending, v_max, energy = _census(self.kind, self.pending,
+                                                           self.velocity, self.mass, self.n)
+        return {"n_air": air, "n_flame": flame, "n_wall": wall, "n_pending": pending}, v_max, energy
 
     def count(self, kind: int, pending: bool | None = None) -> int:
         sel = self.kind == kind

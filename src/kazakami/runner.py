@@ -10,13 +10,12 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-import numpy as np
 import tomli_w
 from tqdm import tqdm
 
 from .io.atomic import atomic_open
 from .io.checkpoint import list_checkpoints, write_checkpoint
-from .io.frames import FRAME_DIR, frame_path, write_frame
+from .io.frames import FRAME_DIR, write_frame
 from .io.steplog import StepLog
 from .scene.schema import FACE_NAMES
 
@@ -56,7 +55,7 @@ def write_scene(out: Path, scene) -> None:
 
 def _log_row(sim, rec, wall_time: float) -> dict:
     row = {"step": rec.step, "time": rec.time, "dt": rec.dt, "dt_limit": rec.dt_limit,
-           "wall_time": round(wall_time, 4), **sim.counts(),
+           "wall_time": round(wall_time, 4), **rec.counts,
            "wall_corrections": rec.events.wall_corrections, "v_max": rec.v_max,
            "kinetic_energy": rec.kinetic_energy}
     for i, f in enumerate(FACE_NAMES):
@@ -111,7 +110,7 @@ def run_simulation(sim, out: Path, *, progress: bool = True, resume: bool = Fals
                 log.flush()
                 if sim.frame_index % every == 0 or sim.frame_index == sim.n_frames:
                     _checkpoint(sim, out, wall)
-                c = sim.counts()
+                c = rec.counts
                 rate = (sim.step_index - steps_at_start) / max(wall - wall_offset, 1e-9)
                 bar.set_postfix_str(
                     f"t={sim.time:.2f}s steps/s={rate:.1f} air={c['n_air']} "
@@ -144,8 +143,7 @@ def _resume_wall_time(out: Path) -> float:
 
 def resume_simulation(out: Path, progress: bool = True):
     """Continue the run in `out` from its newest checkpoint."""
-    from .io.checkpoint import read_checkpoint
-    from .scene.loader import SceneError, load_scene
+    from .scene.loader import load_scene
     from .simulation import Simulation
 
     out = Path(out)

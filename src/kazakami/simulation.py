@@ -13,10 +13,6 @@ One step (DESIGN "One step, as a recipe"):
 
 from __future__ import annotations
 
-import json
-import math
-import signal
-import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -26,9 +22,10 @@ from .boundaries import StepContext, StepEvents, build_rules, complete_inflow, o
 from .explosions import FlameSource
 from .lattice import lattice_for
 from .neighbors import bin_particles
-from .particles import AIR, FLAME, WALL, Particles
+from .particles import AIR, WALL, Particles
 from .physics.pair_pass import PairResult, pair_pass
-from .physics.terms import WEIGHTS, buoyancy, radiation, radius_from_temperature
+from .physics.particle_pass import add_particle_terms, update_radii
+from .physics.terms import WEIGHTS
 from .scene.schema import Scene
 from .timestep import clip_to_frame, integrate, step_limits
 
@@ -45,6 +42,7 @@ class StepRecord:
     dt_limit: str
     events: StepEvents
     frame_due: bool
+    counts: dict = field(default_factory=dict)  # n_air, n_flame, n_wall, n_pending after it
     v_max: float = 0.0
     kinetic_energy: float = 0.0
 
@@ -141,11 +139,9 @@ class Simulation:
             self.time = next_frame
         else:
             self.time += dt
-        fluid = p.kind != WALL
-        v2 = np.einsum("ij,ij->i", p.velocity[fluid], p.velocity[fluid])
+        counts, v_max, energy = p.census()
         return StepRecord(self.step_index, self.time, dt, dt_limit, events, frame_due,
-                          v_max=float(np.sqrt(v2.max())) if len(v2) else 0.0,
-                          kinetic_energy=float(0.5 * np.dot(p.mass[fluid], v2)))
+                          counts=counts, v_max=v_max, kinetic_energy=energy)
 
     def _emit(self) -> None:
         for source in self.sources:
@@ -153,19 +149,14 @@ class Simulation:
 
     def _update_radii(self) -> None:
         p = self.particles
-        fluid = p.kind != WALL
-        p.radius[fluid] = radius_from_temperature(p.mass[fluid], p.temperature[fluid],
-                                                  self.scene.model.k)
+        update_radii(p.temperature, p.mass, p.radius, p.kind, p.n, self.scene.model.k)
 
     def _particle_terms(self):
         """Total acceleration and temperature rate: pair pass plus buoyancy and radiation."""
         p, m = self.particles, self.scene.model
-        n = p.n
-        acc = self.pair.acc[:n]
-        tdot = self.pair.tdot[:n]
-        active = (p.kind != WALL) & ~p.pending
-        acc[:, 1] += np.where(active, buoyancy(p.temperature, m.c_buo, m.gravity, self.T_a), 0.0)
-        tdot += np.where(active, radiation(p.temperature, m.c_rad, self.T_a, self.T_max), 0.0)
+        acc, tdot = self.pair.acc[: p.n], self.pair.tdot[: p.n]
+        add_particle_terms(p.temperature, p.kind, p.pending, p.n, acc, tdot, m.c_buo,
+                           m.gravity, self.T_a, m.c_rad, self.T_max)
         return acc, tdot
 
     def _apply_boundaries(self, dt: float) -> StepEvents:
@@ -181,14 +172,8 @@ class Simulation:
 
     # ------------------------------------------------------------------ counts
     def counts(self) -> dict[str, int]:
-        p = self.particles
-        pending = int(np.count_nonzero(p.pending))
-        return {
-            "n_air": int(np.count_nonzero(p.kind == AIR)) - pending,
-            "n_flame": int(np.count_nonzero(p.kind == FLAME)),
-            "n_wall": int(np.count_nonzero(p.kind == WALL)),
-            "n_pending": pending,
-        }
+        """`n_air` (pending excluded), `n_flame`, `n_wall`, `n_pending`."""
+        return self.particles.census()[0]
 
     # ------------------------------------------------------------------ checkpoints
     def checkpoint_state(self) -> tuple[dict, dict]:

@@ -3,14 +3,13 @@
 Pair terms take the distance `d` and the interaction range `R = r_i + r_j` (particles interact
 when `d < R`). They are compiled by numba and inlined into the pair pass
 (`kazakami.physics.pair_pass`), which only loops and sums. Per-particle terms (buoyancy,
-radiation, radius) are vectorised numpy functions of whole arrays.
+radiation, radius) are inlined into the particle pass (`kazakami.physics.particle_pass`).
 """
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 LINEAR, MPS = 0, 1
@@ -60,14 +59,16 @@ def conduction(c_con, w, dT):
     return c_con * w * dT
 
 
+@njit(inline="always", cache=True)
 def buoyancy(temperature, c_buo, gravity, T_a):
     """Buoyant acceleration (eq. 10), along +y: `c_buo g (T - T_a) / T_a` (force / m)."""
     return c_buo * gravity * (temperature - T_a) / T_a
 
 
+@njit(inline="always", cache=True)
 def radiation(temperature, c_rad, T_a, T_max):
     """Radiative cooling (eq. 12): `dT/dt = -c_rad ((T - T_a) / (T_max - T_a))^4` for T > T_a."""
-    theta = np.maximum(temperature - T_a, 0.0) / (T_max - T_a)
+    theta = max(temperature - T_a, 0.0) / (T_max - T_a)
     return -c_rad * theta**4
 
 
@@ -79,9 +80,10 @@ def radiation_exact(T0, t, c_rad, T_a, T_max):
     return T_a + theta * (T_max - T_a)
 
 
+@njit(cache=True)
 def radius_from_temperature(mass, temperature, k):
-    """Radius (eq. 7–8): `V = k m T`, `r = (3V / 4π)^(1/3)`."""
-    return np.cbrt(3.0 * k * mass * temperature / (4.0 * math.pi))
+    """Radius (eq. 7–8): `V = k m T`, `r = (3V / 4π)^(1/3)` (scalars or arrays)."""
+    return (3.0 * k * mass * temperature / (4.0 * math.pi)) ** (1.0 / 3.0)
 
 
 def rest_density(spacing_factor: float, weight_name: str) -> float:

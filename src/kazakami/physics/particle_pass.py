@@ -1,0 +1,31 @@
+"""Per-particle stages of the step (no neighbours): radii from temperature before binning,
+buoyancy and radiation after the pair pass. One parallel loop each, over the terms of
+`kazakami.physics.terms`."""
+
+from __future__ import annotations
+
+from numba import njit, prange
+
+from ..particles import WALL
+from .terms import buoyancy, radiation, radius_from_temperature
+
+
+@njit(parallel=True, cache=True)
+def update_radii(temperature, mass, radius, kind, n, k):
+    """`r` from `T` for every fluid particle (§3, eq. 7–8); walls keep theirs."""
+    for i in prange(n):
+        if kind[i] != WALL:
+            radius[i] = radius_from_temperature(mass[i], temperature[i], k)
+
+
+@njit(parallel=True, cache=True)
+def add_particle_terms(temperature, kind, pending, n, acc, tdot, c_buo, gravity, T_a, c_rad,
+                       T_max):
+    """Add buoyancy (eq. 10, +y) to `acc` and radiation (eq. 12) to `tdot`, in place, for
+    non-pending fluid particles."""
+    for i in prange(n):
+        if kind[i] == WALL or pending[i]:
+            continue
+        T = temperature[i]
+        acc[i, 1] += buoyancy(T, c_buo, gravity, T_a)
+        tdot[i] += radiation(T, c_rad, T_a, T_max)
