@@ -9,7 +9,7 @@ order, so runs stay deterministic. Ids come from a counter and are never reused.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 AIR, FLAME, WALL = 0, 1, 2
 KIND_NAMES = {AIR: "air", FLAME: "flame", WALL: "wall"}
@@ -27,6 +27,16 @@ FIELDS = {
     "pending": (np.bool_, ()),
     "inflow_face": (np.int8, ()),  # face a pending inflow particle enters through
 }
+
+
+@njit(parallel=True, cache=True)
+def _gather(a, order, scratch):
+    """`a[:n] = a[order]` without a temporary array: gather into `scratch`, copy back."""
+    n = len(order)
+    for i in prange(n):
+        scratch[i] = a[order[i]]
+    for i in prange(n):
+        a[i] = scratch[i]
 
 
 @njit(cache=True)
@@ -65,6 +75,7 @@ class Particles:
         self.next_id = 0
         self._data = {name: np.zeros((int(capacity), *shape), dtype) for name, (dtype, shape) in FIELDS.items()}
         self._data["inflow_face"][:] = NO_FACE
+        self._buffers: dict = {}
 
     # -- access -------------------------------------------------------------------------
     @property
@@ -147,7 +158,16 @@ class Particles:
     def permute(self, order: np.ndarray) -> None:
         """Reorder live rows: row i becomes old row `order[i]` (cell sorting)."""
         for a in self._data.values():
-            a[: self.n] = a[order]
+            scratch = self._scratch(a)
+            _gather(a, order, scratch[: self.n])
+
+    def _scratch(self, a: np.ndarray) -> np.ndarray:
+        """A reusable buffer shaped and typed like field `a` (one per dtype and shape)."""
+        key = (a.dtype.str, a.shape[1:])
+        buf = self._buffers.get(key)
+        if buf is None or len(buf) < self.n:
+            buf = self._buffers[key] = np.empty((len(a), *a.shape[1:]), a.dtype)
+        return buf
 
     # -- checkpoints ----------------------------------------------------------------------
     def state(self) -> dict[str, np.ndarray]:

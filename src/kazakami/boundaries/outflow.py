@@ -5,18 +5,29 @@ the face by construction and on their way in."""
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from .base import WALL, BoundaryRule, StepContext
-from .faces import signed_distance
+
+
+@njit(cache=True)
+def _leaving(position, radius, kind, pending, doomed, rows, box, face):
+    axis = face // 2
+    out = np.zeros(len(rows), np.bool_)
+    for k in range(len(rows)):
+        i = rows[k]
+        if kind[i] == WALL or pending[i] or doomed[i]:
+            continue
+        d_b = position[i, axis] if face % 2 == 0 else box[axis] - position[i, axis]
+        out[k] = d_b < -radius[i]
+    return out
 
 
 def leaving(ctx: StepContext, face: int) -> np.ndarray:
     """Rows of fluid, non-pending particles that have left `face` (`d_b < -r`)."""
     p = ctx.particles
     rows = ctx.near
-    gone = (p.kind[rows] != WALL) & ~ctx.doomed[rows] & ~p.pending[rows]
-    gone &= signed_distance(p.position[rows], face, ctx.box) < -p.radius[rows]
-    return rows[gone]
+    return rows[_leaving(p.position, p.radius, p.kind, p.pending, ctx.doomed, rows, ctx.box, face)]
 
 
 class Outflow(BoundaryRule):
