@@ -11,7 +11,7 @@ just inside the face that moves inward stands for the stream behind it. So every
    the new particle touches the face from outside (`d_b(p) = -r_new`); at least
    `s = 2 r_i c_dis`. A `p` outside the face's rectangle is rejected **[choice]**.
 4. **Exclusion** (§5.3): `p` is rejected when a pending inflow particle (older, or made earlier
-   this step) lies within `2 r_i c_dis`.
+   this step) lies within `2 r_i c_dis` (times `[boundary.upwind] exclusion`, 1 by default).
 5. **Cap** (§5.3): stop once `N_fluid + N_pending` would exceed `N_air_init`.
 6. The new particle is pending inflow air with `u = u_i`, `T = T_i`, `m = m_air`.
 
@@ -104,8 +104,8 @@ class UpwindInflow(BoundaryRule):
             obstacles = np.concatenate([near[~ctx.doomed[near]], added])
         else:  # pending inflow particles only (§5.3)
             obstacles = np.concatenate([near[p.pending[near]], added])
-        ok = accept(traced, 2.0 * r_src * c_dis, rows, p.position[obstacles], obstacles,
-                    ctx.room())
+        ok = accept(traced, 2.0 * r_src * c_dis * cfg.exclusion, rows, p.position[obstacles],
+                    obstacles, ctx.room())
         for face in self.faces:
             sel = ok & (faces == face)
             if sel.any():

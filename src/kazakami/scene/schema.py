@@ -157,6 +157,7 @@ class Upwind(_Table):
     c_near: Positive = 3.0  # candidates within c_near r of the face
     c_dens: Positive = 1.2  # ... with number density below c_dens rho_0
     v_min: NonNegative = 1.0  # ... moving inward faster than v_min
+    exclusion: Annotated[float, Field(gt=0, le=2)] = 1.0  # exclusion radius in units of 2 r c_dis
 
 
 class FixedInflow(_Table):
