@@ -152,7 +152,8 @@ def test_log_columns_and_counts(tmp_path):
               "wall_corrections", "v_max", "kinetic_energy"] + [
               f"{e}_{f}" for e in ("outflow", "inflow") for f in FACES]:
         assert c in log
-    assert log["n_flame"][-1] == 300 * 0.2 // 1.0 or log["n_flame"][-1] > 0
+    # flames due by the start of the last step: 300 over the demo's 1.5 s emission window
+    assert log["n_flame"][-1] == int(300 * log["time"][-2] / 1.5 + 1e-9) > 0
     assert all(b > a for a, b in zip(log["time"], log["time"][1:]))
 
 
@@ -187,3 +188,61 @@ def test_builtin_scenes_step(name):
         sim.step()
     assert sim.counts()["n_flame"] > 0
     assert np.isfinite(sim.particles.position).all()
+
+
+QUIET_BOX = {"domain": {"size": [4.0, 3.0, 4.0]}, "boundary": OPEN_FLOOR_BOX,
+             "scene": {"duration": 2.0}}
+
+
+def test_settled_box_stays_quiet_and_drains_without_support():
+    """SPEC §4–5: after the default settle a box with a wall floor and open faces stays quiet
+    for 2 s; the same settled box without the open-face support loses most of its air."""
+    quiet = Simulation(validate_scene(QUIET_BOX))
+    assert quiet.settle.method == "fire" and quiet.settle.removed > 0
+    n0 = quiet.n_air_init
+    v_max = 0.0
+    while quiet.time < 2.0:
+        v_max = max(v_max, quiet.step().v_max)
+    assert n0 - quiet.counts()["n_air"] < 0.01 * n0
+    assert v_max < 0.1
+
+    leaky = Simulation(validate_scene(QUIET_BOX))  # same settle, from the cache
+    assert leaky.settle.cached
+    leaky.open_face[:] = False  # switch the support off (test only)
+    while leaky.time < 2.0:
+        leaky.step()
+    assert leaky.counts()["n_air"] < 0.1 * n0
+
+
+def test_ctrl_c_stops_cleanly_and_resume_matches(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    args = ["-q", "--set", "air.settle=none", "--set", "domain.size=[4.0, 3.0, 4.0]",
+            "--set", "explosion[0].position=[2.0, 1.0, 2.0]", "--set", "explosion[0].count=300",
+            "--set", "output.checkpoint_every=3", "--duration", "1.0"]
+    cmd = [sys.executable, "-m", "kazakami.cli", "run", "demo"]
+    out = tmp_path / "stopped"
+    proc = subprocess.Popen(cmd + ["-o", str(out)] + args, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    deadline = time.time() + 120
+    while len(list_frames(out)) < 5 and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    stdout, _ = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stdout
+    frames = list_frames(out)
+    assert 5 <= len(frames) < 31
+    for f in frames:  # every written frame is complete and readable
+        assert read_frame(f)["position"].shape[1] == 3
+    assert main(["run", "--resume", str(out), "-q"]) == 0
+    reference = _frames(_run_full(tmp_path, args))
+    assert _same(reference, _frames(out))
+
+
+def _run_full(tmp_path, args):
+    out = tmp_path / "reference"
+    assert main(["run", "demo", "-o", str(out)] + args) == 0
+    return out

@@ -45,7 +45,7 @@ def _resolve_source(path_or_name: str | Path) -> tuple[dict, str]:
     """Raw TOML dict and a label for messages; `NAME-SETTING` selects a paper setting."""
     label = str(path_or_name)
     p = Path(path_or_name)
-    if p.suffix == ".toml" or p.exists() or "/" in label:
+    if p.is_file() or p.suffix == ".toml" or "/" in label:
         if not p.is_file():
             raise SceneError([f"no such scene file: {p}"], label)
         text = p.read_text()
