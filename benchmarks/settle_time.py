@@ -1,0 +1,148 @@
+"""Settle benchmark: the Fig. 9(a) atmosphere settled cold, then loaded from the cache.
+
+Prints the settle's wall time, force evaluations, neighbour-list rebuilds, removed particles,
+final largest acceleration (from the pair pass), the time to load the result from the cache,
+and how many cores other processes used meanwhile (from /proc/stat; a shared machine slows the
+settle down by that much). The numba kernels are compiled first on a tiny box (reported as
+"JIT warm-up"), so the settle time is the settle's own.
+
+    python benchmarks/settle_time.py                  # fig9a, a temporary cache folder
+    python benchmarks/settle_time.py --scene demo --json out.json
+    python benchmarks/settle_time.py --wait-idle 300  # wait for a quiet machine first
+
+`OMP_WAIT_POLICY=PASSIVE` is set unless the environment already sets it: with numba's OpenMP
+threading layer, idle worker threads otherwise spin between parallel regions and, on two cores,
+take the CPU from the Python code that runs between the kernels (measured: 3-4x slower FIRE).
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+
+
+def cpu_jiffies():
+    """(busy jiffies of the whole machine, jiffies of this process) from /proc."""
+    try:
+        with open("/proc/stat") as f:
+            fields = [int(v) for v in f.readline().split()[1:]]
+        busy = sum(fields) - fields[3] - (fields[4] if len(fields) > 4 else 0)
+        with open(f"/proc/{os.getpid()}/stat") as f:
+            st = f.read().rsplit(")", 1)[1].split()
+        own = int(st[11]) + int(st[12])  # utime + stime
+        return busy, own
+    except OSError:
+        return None
+
+
+def others_cores(before, after, seconds):
+    """Average number of cores used by other processes between two `cpu_jiffies()`."""
+    if before is None or after is None or seconds <= 0:
+        return float("nan")
+    hz = os.sysconf("SC_CLK_TCK")
+    return max(0.0, ((after[0] - before[0]) - (after[1] - before[1])) / hz / seconds)
+
+
+def wait_idle(limit_s: float) -> float:
+    """Wait up to `limit_s` for a 5 s window in which others use under 0.25 cores."""
+    t0 = time.time()
+    while time.time() - t0 < limit_s:
+        b = cpu_jiffies()
+        time.sleep(5.0)
+        if others_cores(b, cpu_jiffies(), 5.0) < 0.25:
+            break
+    return time.time() - t0
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scene", default="fig9a", help="scene file or built-in name (fig9a)")
+    ap.add_argument("--cache-dir", default=None, help="cache folder (default: a temporary one)")
+    ap.add_argument("--wait-idle", type=float, default=0.0, metavar="S",
+                    help="wait up to S seconds for a quiet machine before measuring")
+    ap.add_argument("--progress", action="store_true", help="show the settle's progress bar")
+    ap.add_argument("--json", default=None, help="also write the numbers to this file")
+    args = ap.parse_args(argv)
+
+    import numba
+    import numpy as np
+
+    from kazakami.lattice import lattice_for
+    from kazakami.scene import load_scene, validate_scene
+    from kazakami.settle import settle_atmosphere
+
+    scene = load_scene(args.scene)
+    lattice = lattice_for(scene)
+    n_air, n_wall = lattice.counts()
+    print(f"scene {args.scene}: size {tuple(round(v, 3) for v in lattice.size)}, cells "
+          f"{lattice.cells}, walls {', '.join(lattice.walls) or 'none'}; lattice {n_air:,} air + "
+          f"{n_wall:,} wall")
+
+    t = time.perf_counter()
+    s = lattice.spacing
+    tiny = validate_scene({"domain": {"size": [6 * s, 4 * s, 6 * s]}, "boundary": {"setting": "upwind"}})
+    settle_atmosphere(tiny, cache_dir=False)
+    jit = time.perf_counter() - t
+    print(f"JIT warm-up (tiny settle, numba cache as found): {jit:.1f} s; "
+          f"{numba.get_num_threads()} threads, layer {numba.threading_layer()}, "
+          f"OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY')}")
+
+    waited = wait_idle(args.wait_idle) if args.wait_idle > 0 else 0.0
+    if waited:
+        print(f"waited {waited:.0f} s for a quiet machine")
+
+    with tempfile.TemporaryDirectory(prefix="kazakami-settle-") as tmp:
+        cache_dir = args.cache_dir or tmp
+        b = cpu_jiffies()
+        t = time.perf_counter()
+        cold = settle_atmosphere(scene, lattice, cache_dir=cache_dir, progress=args.progress)
+        cold_s = time.perf_counter() - t
+        load = others_cores(b, cpu_jiffies(), cold_s)
+        if cold.cached:
+            print("note: the result was already in the cache folder given; pass an empty one "
+                  "for a cold settle")
+        t = time.perf_counter()
+        warm = settle_atmosphere(scene, lattice, cache_dir=cache_dir)
+        warm_s = time.perf_counter() - t
+        same = bool(np.array_equal(warm.air_position, cold.air_position))
+
+    out = {
+        "scene": args.scene,
+        "lattice_air": n_air,
+        "wall": n_wall,
+        "settled_air": int(len(cold.air_position)),
+        "settle_seconds": round(cold_s, 2),
+        "force_evaluations": cold.iterations,
+        "removed": cold.removed,
+        "removed_percent": round(100.0 * cold.removed / n_air, 3),
+        "max_acceleration": cold.max_acceleration,
+        "tolerance": scene.air.settle_tolerance,
+        "cache_load_seconds": round(warm_s, 3),
+        "cache_hit": bool(warm.cached),
+        "cache_identical": same,
+        "others_cores_during_settle": round(load, 2),
+        "threads": numba.get_num_threads(),
+        "jit_warmup_seconds": round(jit, 2),
+    }
+    print(f"cold settle:  {cold_s:8.1f} s  ({cold.iterations:,} force evaluations, "
+          f"{1e3 * cold_s / max(cold.iterations, 1):.1f} ms each)")
+    print(f"removed:      {cold.removed:,} of {n_air:,} air ({out['removed_percent']:.2f}%), "
+          f"{len(cold.air_position):,} left")
+    print(f"max |a|:      {cold.max_acceleration:.4g} (tolerance {scene.air.settle_tolerance})")
+    print(f"cache load:   {warm_s:8.3f} s  (hit: {warm.cached}, identical: {same})")
+    print(f"other processes used {load:.2f} cores on average during the settle")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(out, f, indent=2)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
