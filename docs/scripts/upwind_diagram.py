@@ -26,7 +26,7 @@ def main() -> None:
     ax.axvline(0.0, color="#33507a", lw=2)
     ax.axvspan(0.0, C_NEAR * R, color="#fff3c4", alpha=0.7)
     ax.text(-1.85, 1.62, "outside", color="#33507a", fontsize=10)
-    ax.text(0.02, 1.62, f"candidate band |d_b| < c_near r", fontsize=9, color="#8a6d00")
+    ax.text(0.02, 1.62, "candidate band |d_b| < c_near r", fontsize=9, color="#8a6d00")
     # a disordered gas inside
     pts = np.column_stack([rng.uniform(0.05, 1.9, 60), rng.uniform(-1.6, 1.6, 60)])
     x = np.array([[0.22, 0.25, 0.0]])

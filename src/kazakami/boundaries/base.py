@@ -26,11 +26,6 @@ class StepEvents:
     inflow: np.ndarray = field(default_factory=lambda: np.zeros(6, np.int64))
     wall_corrections: int = 0
 
-    def add(self, other: "StepEvents") -> None:
-        self.outflow += other.outflow
-        self.inflow += other.inflow
-        self.wall_corrections += other.wall_corrections
-
 
 @njit(parallel=True, cache=True)
 def _near_faces(pos, n, box, reach, out):
@@ -83,11 +78,6 @@ class StepContext:
         return self._near
 
     # -- queries ----------------------------------------------------------------------------
-    def alive_fluid(self) -> np.ndarray:
-        """Mask over rows [0, n_start): fluid not yet deleted this step."""
-        p = self.particles
-        return (p.kind[: self.n_start] != WALL) & ~self.doomed[: self.n_start]
-
     def room(self) -> int:
         """How many more fluid particles the cap `N_fluid + N_pending <= N_air_init` allows."""
         return max(0, self.n_air_init - self.n_fluid)

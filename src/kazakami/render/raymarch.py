@@ -40,7 +40,6 @@ def _march_kernel(
     sz = 4
     sy = nz * 4
     sx = ny * nz * 4
-    inv_b = 1.0 / BLOCK
     emit = np.zeros((height, width, 3), np.float32)
     scat = np.zeros((height, width, 3), np.float32)
     trans = np.ones((height, width), np.float32)
