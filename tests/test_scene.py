@@ -110,3 +110,11 @@ def test_paper_settings_by_name(setting):
     assert lattice_for(s).counts() == (951336, 13213)
     kinds = {r.type for r in s.boundary.faces.values()}
     assert ("periodic" in kinds) == (setting == "periodic")
+
+
+def test_upwind_exclusion_default_follows_the_variant():
+    def factor(**upwind):
+        return validate_scene({"domain": {"size": [4, 3, 4]},
+                               "boundary": {"upwind": upwind}}).boundary.upwind.exclusion_factor
+    assert factor() == 0.95 and factor(variant="paper") == 1.0
+    assert factor(variant="paper", exclusion=0.9) == 0.9

@@ -89,6 +89,7 @@ class Simulation:
             self.rng = np.random.default_rng(scene.scene.seed)
             self.particles = self._initial_particles(cache_dir, progress)
             self.n_air_init = self.particles.count(AIR)
+            self.rho_initial = self._initial_density()
             self.time = 0.0
             self.step_index = 0
             self.frame_index = 0
@@ -112,6 +113,19 @@ class Simulation:
         p.add(air_pos, velocity=np.asarray(a.velocity), temperature=a.temperature, mass=a.mass,
               radius=self.r_air, kind=AIR)
         return p
+
+    def _initial_density(self) -> float | None:
+        """Median number density of the air at t = 0, the smoothed upwind rule's `rho_0`
+        (None when no rule needs it)."""
+        needs = any(r.name == "upwind" and r.cfg.variant == "smoothed" for r in self.rules)
+        p = self.particles
+        if not needs or p.count(AIR) == 0:
+            return None
+        m = self.scene.model
+        grid = bin_particles(p, self.box, SMALL_RADIUS_FACTOR * self.r_air)
+        pair = pair_pass(p, grid, self.box, self.open_face, self.scene.air.spacing_factor,
+                         m.c_int, m.c_vis, m.c_con, self.wkind)
+        return float(np.median(pair.density[: p.n][p.kind == AIR]))
 
     # ------------------------------------------------------------------ the step
     def step(self) -> StepRecord:
@@ -164,7 +178,8 @@ class Simulation:
         r_max = float(p.radius.max()) if p.n else self.r_air
         reach = max((rule.reach_factor for rule in self.rules), default=2.0) * r_max
         ctx = StepContext(p, self.pair, self.box, self.rng, self.n_air_init, self.r_air,
-                          a.mass, a.temperature, self.time, dt, reach=reach)
+                          a.mass, a.temperature, self.time, dt, reach=reach,
+                          rho_initial=self.rho_initial)
         for rule in self.rules:
             rule.apply(ctx)
         ctx.finish()
@@ -183,6 +198,7 @@ class Simulation:
             "step": self.step_index,
             "frame": self.frame_index,
             "n_air_init": self.n_air_init,
+            "rho_initial": self.rho_initial,
             "emitted": [s.emitted for s in self.sources],
             "rng": self.rng.bit_generator.state,
             "settle": self.settle.__dict__,
@@ -196,6 +212,7 @@ class Simulation:
         self.step_index = int(meta["step"])
         self.frame_index = int(meta["frame"])
         self.n_air_init = int(meta["n_air_init"])
+        self.rho_initial = meta["rho_initial"]
         for s, k in zip(self.sources, meta["emitted"]):
             s.emitted = int(k)
         self.rng = np.random.default_rng()

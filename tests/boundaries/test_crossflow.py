@@ -1,8 +1,8 @@
 """A steady wind through a box with upwind inflow (issue: crossflow), against plain outflow.
 
 Box 8 x 5 x 8 with a wall floor, every other face open, settled atmosphere, air started at
-`u = (2, 0, 0)`, no explosion, 3 s. See docs/upwind.md for the measured figures and why the
-default keeps ~55-67% of the wind rather than the 70% the issue asked for."""
+`u = (2, 0, 0)`, no explosion, 3 s. See docs/upwind.md for the measured figures (the default
+keeps 76% of the wind at 3 s; before its exclusion and density changes it kept 56-67%)."""
 
 import numpy as np
 import pytest
@@ -38,7 +38,7 @@ def _wind(face_rule, duration):
 def test_upwind_keeps_a_steady_wind_and_plain_outflow_loses_it():
     n0, counts, ux, inflow = _wind({"type": "outflow", "inflow": "upwind"}, 3.0)
     assert np.abs(counts / n0 - 1.0).max() < 0.05  # the count holds within 5%
-    assert ux >= 0.5 * 2.0  # measured 0.55-0.67 of the wind (docs/upwind.md); 0.7 asked
+    assert ux >= 0.7 * 2.0  # measured 1.51 (docs/upwind.md)
     assert inflow[FACE_INDEX["x-"]] > inflow[[FACE_INDEX[f] for f in OPEN if f != "x-"]].max()
 
     n0, counts, ux_outflow, _ = _wind("outflow", 1.0)

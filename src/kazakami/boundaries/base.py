@@ -49,7 +49,7 @@ class StepContext:
 
     def __init__(self, particles: Particles, pair, box, rng: np.random.Generator,
                  n_air_init: int, r_air: float, air_mass: float, T_a: float, time: float, dt: float,
-                 reach: float | None = None):
+                 reach: float | None = None, rho_initial: float | None = None):
         self.particles = particles
         self.pair = pair  # rows [0, n_start) hold this step's pair-pass results
         self.box = np.asarray(box, np.float64)
@@ -63,6 +63,7 @@ class StepContext:
         self.n_start = particles.n
         self.doomed = np.zeros(particles.n, bool)
         self.events = StepEvents()
+        self.rho_initial = rho_initial  # median air number density at t = 0 (None: unknown)
         kind = particles.kind
         self.n_fluid = int(np.count_nonzero(kind != WALL))  # pending included
         r_max = float(particles.radius.max()) if particles.n else r_air

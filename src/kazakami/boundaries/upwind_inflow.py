@@ -11,7 +11,7 @@ just inside the face that moves inward stands for the stream behind it. So every
    the new particle touches the face from outside (`d_b(p) = -r_new`); at least
    `s = 2 r_i c_dis`. A `p` outside the face's rectangle is rejected **[choice]**.
 4. **Exclusion** (§5.3): `p` is rejected when a pending inflow particle (older, or made earlier
-   this step) lies within `2 r_i c_dis` (times `[boundary.upwind] exclusion`, 1 by default).
+   this step) lies within `2 r_i c_dis` (times `[boundary.upwind] exclusion`: 1 for "paper").
 5. **Cap** (§5.3): stop once `N_fluid + N_pending` would exceed `N_air_init`.
 6. The new particle is pending inflow air with `u = u_i`, `T = T_i`, `m = m_air`.
 
@@ -21,7 +21,11 @@ Variants (`[boundary.upwind] variant`):
   pending or wall), and (b) the candidate's neighbour-averaged velocity (pair pass `u_avg`)
   replaces `u_i` in the inward-speed test, the back-trace and the injected velocity. A
   prototype showed the paper's rule acting as a ratchet in a steady wind (fastest-first cloning
-  of particles that are fast by noise); these two changes damp it.
+  of particles that are fast by noise); these two changes damp it. kazakami adds (c) `rho_0` is
+  the median number density of the air at t = 0 (the settled atmosphere's, ~0.83, instead of
+  the lattice's 1.2, which a settled gas never reaches, so the density test never bound), and
+  (d) an exclusion radius of 0.95 `2 r c_dis`: one-by-one placement at a full spacing packs the
+  injected air ~25% thinner than the gas and starves the wind (docs/upwind.md).
 """
 
 from __future__ import annotations
@@ -72,11 +76,12 @@ class UpwindInflow(BoundaryRule):
         p, cfg = ctx.particles, self.cfg
         near = ctx.near  # candidates lie within c_near r of a face
         smoothed = cfg.variant == "smoothed"
+        rho_0 = ctx.rho_initial if smoothed and ctx.rho_initial else self.rho_0
         vel = (ctx.pair.u_avg if smoothed else p.velocity)[near]
         eligible = (p.kind[near] != WALL) & ~ctx.doomed[near] & ~p.pending[near]
         pos, radius, density = p.position[near], p.radius[near], ctx.pair.density[near]
         found = [upwind_candidates(pos, vel, radius, density, eligible, face, ctx.box,
-                                   cfg.c_near, cfg.c_dens, self.rho_0, cfg.v_min)
+                                   cfg.c_near, cfg.c_dens, rho_0, cfg.v_min)
                  for face in self.faces]
         local = np.concatenate([f[0] for f in found])  # rows of `near`
         if len(local) == 0:
@@ -104,8 +109,8 @@ class UpwindInflow(BoundaryRule):
             obstacles = np.concatenate([near[~ctx.doomed[near]], added])
         else:  # pending inflow particles only (§5.3)
             obstacles = np.concatenate([near[p.pending[near]], added])
-        ok = accept(traced, 2.0 * r_src * c_dis * cfg.exclusion, rows, p.position[obstacles],
-                    obstacles, ctx.room())
+        exclusion = 2.0 * r_src * c_dis * cfg.exclusion_factor
+        ok = accept(traced, exclusion, rows, p.position[obstacles], obstacles, ctx.room())
         for face in self.faces:
             sel = ok & (faces == face)
             if sel.any():

@@ -150,6 +150,9 @@ SETTINGS = {
 }
 
 
+SMOOTHED_EXCLUSION = 0.95  # measured: see docs/upwind.md
+
+
 class Upwind(_Table):
     """`[boundary.upwind]`: the upwind inflow rule (§5)."""
 
@@ -157,7 +160,14 @@ class Upwind(_Table):
     c_near: Positive = 3.0  # candidates within c_near r of the face
     c_dens: Positive = 1.2  # ... with number density below c_dens rho_0
     v_min: NonNegative = 1.0  # ... moving inward faster than v_min
-    exclusion: Annotated[float, Field(gt=0, le=2)] = 1.0  # exclusion radius in units of 2 r c_dis
+    # exclusion radius in units of 2 r c_dis; default 1 for "paper", 0.95 for "smoothed"
+    exclusion: Optional[Annotated[float, Field(gt=0, le=2)]] = None
+
+    @property
+    def exclusion_factor(self) -> float:
+        if self.exclusion is not None:
+            return self.exclusion
+        return 1.0 if self.variant == "paper" else SMOOTHED_EXCLUSION
 
 
 class FixedInflow(_Table):
