@@ -27,7 +27,8 @@ from numba import njit, prange
 
 from ..neighbors import CellGrid, cell_coord
 from ..particles import WALL
-from .terms import conduction, repulsion, viscous_sum, weight, weight_slope
+from .terms import (conduction, face_distance, open_face_support, repulsion, viscous_sum,
+                    weight, weight_slope)
 
 
 @njit(parallel=True, cache=True)
@@ -116,15 +117,11 @@ def _pair_pass(pos, vel, temp, mass, radius, kind, pending, n,
                         if kind[j] != WALL:
                             dT += conduction(c_con, w, temp[j] - Ti)
         # virtual neighbours of the open faces (§4.5), continuous in d_b
-        Rv = 2.0 * ri
         for face in range(6):
             if not open_face[face]:
                 continue
-            axis = face // 2
-            inward = 1.0 if face % 2 == 0 else -1.0
-            d_b = pos[i, axis] if face % 2 == 0 else box[axis] - pos[i, axis]
-            d = 2.0 * ri * c_dis + max(d_b, 0.0)
-            w = weight(d, Rv, wkind)
+            axis, inward, d_b = face_distance(pos, i, face, box)
+            d, Rv, w = open_face_support(d_b, ri, c_dis, wkind)
             if w <= 0.0:
                 continue
             f = repulsion(c_int, w, d)

@@ -60,6 +60,25 @@ def conduction(c_con, w, dT):
 
 
 @njit(inline="always", cache=True)
+def face_distance(pos, i, face, box):
+    """(axis, inward sign, `d_b`) of particle `i` for face `face` (x-, x+, y-, y+, z-, z+)."""
+    axis = face // 2
+    if face % 2 == 0:
+        return axis, 1.0, pos[i, axis]
+    return axis, -1.0, box[axis] - pos[i, axis]
+
+
+@njit(inline="always", cache=True)
+def open_face_support(d_b, r, c_dis, wkind):
+    """The virtual neighbour of an open face (§4.5; SPEC §5 [choice, continuity]): same radius,
+    at signed distance `min(d_b, 0) - 2 r c_dis`, so at distance `2 r c_dis + max(d_b, 0)`.
+    Returns (distance, range `2 r`, weight); the weight is 0 beyond `d_b = 2 r (1 - c_dis)`."""
+    d = 2.0 * r * c_dis + max(d_b, 0.0)
+    R = 2.0 * r
+    return d, R, weight(d, R, wkind)
+
+
+@njit(inline="always", cache=True)
 def buoyancy(temperature, c_buo, gravity, T_a):
     """Buoyant acceleration (eq. 10), along +y: `c_buo g (T - T_a) / T_a` (force / m)."""
     return c_buo * gravity * (temperature - T_a) / T_a

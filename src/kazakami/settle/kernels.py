@@ -19,7 +19,7 @@ import math
 
 from numba import njit, prange
 
-from ..physics.terms import repulsion, weight
+from ..physics.terms import face_distance, open_face_support, repulsion, weight
 
 BLOCK = 4096  # rows per partial sum
 
@@ -97,11 +97,8 @@ def _acceleration(pos, i, nbr, cnt, R, c_int, c_dis, wkind, box, open_face):
     for face in range(6):
         if not open_face[face]:
             continue
-        axis = face // 2
-        inward = 1.0 if face % 2 == 0 else -1.0
-        d_b = pos[i, axis] if face % 2 == 0 else box[axis] - pos[i, axis]
-        d = 2.0 * r * c_dis + max(d_b, 0.0)
-        w = weight(d, R, wkind)
+        axis, inward, d_b = face_distance(pos, i, face, box)
+        d, _, w = open_face_support(d_b, r, c_dis, wkind)
         if w <= 0.0:
             continue
         f = repulsion(c_int, w, d)
