@@ -27,8 +27,7 @@ from numba import njit, prange
 
 from ..neighbors import CellGrid, cell_coord
 from ..particles import WALL
-from .terms import (conduction, face_distance, open_face_support, repulsion, viscous_sum,
-                    weight, weight_slope)
+from .terms import conduction, open_face_support, repulsion, viscous_sum, weight, weight_slope
 
 
 @njit(parallel=True, cache=True)
@@ -116,26 +115,16 @@ def _pair_pass(pos, vel, temp, mass, radius, kind, pending, n,
                         K += c_int * weight_slope(d, R, wkind)
                         if kind[j] != WALL:
                             dT += conduction(c_con, w, temp[j] - Ti)
-        # virtual neighbours of the open faces (§4.5), continuous in d_b
-        for face in range(6):
-            if not open_face[face]:
-                continue
-            axis, inward, d_b = face_distance(pos, i, face, box)
-            d, Rv, w = open_face_support(d_b, ri, c_dis, wkind)
-            if w <= 0.0:
-                continue
-            f = repulsion(c_int, w, d)
-            if axis == 0:
-                fx += inward * f
-            elif axis == 1:
-                fy += inward * f
-            else:
-                fz += inward * f
-            sx += w * uix
-            sy += w * uiy
-            sz += w * uiz
-            wsum += w
-            K += c_int * weight_slope(d, Rv, wkind)
+        # virtual neighbours of the open faces (§4.5): they move with i, so no viscous drag
+        vfx, vfy, vfz, vw, vK = open_face_support(pos, i, ri, box, open_face, c_dis, c_int, wkind)
+        fx += vfx
+        fy += vfy
+        fz += vfz
+        sx += vw * uix
+        sy += vw * uiy
+        sz += vw * uiz
+        wsum += vw
+        K += vK
         inv_m = 1.0 / mass[i]
         if wsum > 0.0:
             fx += c_vis * vx / wsum

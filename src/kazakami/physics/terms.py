@@ -60,22 +60,39 @@ def conduction(c_con, w, dT):
 
 
 @njit(inline="always", cache=True)
-def face_distance(pos, i, face, box):
-    """(axis, inward sign, `d_b`) of particle `i` for face `face` (x-, x+, y-, y+, z-, z+)."""
-    axis = face // 2
-    if face % 2 == 0:
-        return axis, 1.0, pos[i, axis]
-    return axis, -1.0, box[axis] - pos[i, axis]
+def open_face_support(pos, i, r, box, open_face, c_dis, c_int, wkind):
+    """The virtual neighbours of the open faces (§4.5; SPEC §5 [choice, continuity]).
 
-
-@njit(inline="always", cache=True)
-def open_face_support(d_b, r, c_dis, wkind):
-    """The virtual neighbour of an open face (§4.5; SPEC §5 [choice, continuity]): same radius,
-    at signed distance `min(d_b, 0) - 2 r c_dis`, so at distance `2 r c_dis + max(d_b, 0)`.
-    Returns (distance, range `2 r`, weight); the weight is 0 beyond `d_b = 2 r (1 - c_dis)`."""
-    d = 2.0 * r * c_dis + max(d_b, 0.0)
+    For each open face, particle `i` (radius `r`, signed distance `d_b`) sees a virtual
+    particle of its own radius at signed distance `min(d_b, 0) - 2 r c_dis`, i.e. at distance
+    `2 r c_dis + max(d_b, 0)`: a push `c_int w` along the inward normal, fading to nothing at
+    `d_b = 2 r (1 - c_dis)`. Returns (fx, fy, fz, sum of the weights, stiffness `K`)."""
+    fx = 0.0
+    fy = 0.0
+    fz = 0.0
+    wsum = 0.0
+    K = 0.0
     R = 2.0 * r
-    return d, R, weight(d, R, wkind)
+    for face in range(6):
+        if not open_face[face]:
+            continue
+        axis = face // 2
+        lower = face % 2 == 0
+        d_b = pos[i, axis] if lower else box[axis] - pos[i, axis]
+        d = 2.0 * r * c_dis + max(d_b, 0.0)
+        w = weight(d, R, wkind)
+        if w <= 0.0:
+            continue
+        f = repulsion(c_int, w, d) if lower else -repulsion(c_int, w, d)
+        if axis == 0:
+            fx += f
+        elif axis == 1:
+            fy += f
+        else:
+            fz += f
+        wsum += w
+        K += c_int * weight_slope(d, R, wkind)
+    return fx, fy, fz, wsum, K
 
 
 @njit(inline="always", cache=True)

@@ -19,7 +19,7 @@ import math
 
 from numba import njit, prange
 
-from ..physics.terms import face_distance, open_face_support, repulsion, weight
+from ..physics.terms import open_face_support, repulsion, weight
 
 BLOCK = 4096  # rows per partial sum
 
@@ -94,20 +94,10 @@ def _acceleration(pos, i, nbr, cnt, R, c_int, c_dis, wkind, box, open_face):
             fx += f * dx
             fy += f * dy
             fz += f * dz
-    for face in range(6):
-        if not open_face[face]:
-            continue
-        axis, inward, d_b = face_distance(pos, i, face, box)
-        d, _, w = open_face_support(d_b, r, c_dis, wkind)
-        if w <= 0.0:
-            continue
-        f = repulsion(c_int, w, d)
-        if axis == 0:
-            fx += inward * f
-        elif axis == 1:
-            fy += inward * f
-        else:
-            fz += inward * f
+    vfx, vfy, vfz, _, _ = open_face_support(pos, i, r, box, open_face, c_dis, c_int, wkind)
+    fx += vfx
+    fy += vfy
+    fz += vfz
     return fx, fy, fz
 
 
