@@ -18,14 +18,8 @@ FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
 
 
 def _scene(size, faces, **tables):
-    raw = {"domain": {"size": size}, "boundary": faces, "air": {"settle": "none"}}
-    for k, v in tables.items():
-        raw.setdefault(k, {}) if not isinstance(v, list) else None
-        if isinstance(v, dict):
-            raw[k] = {**raw.get(k, {}), **v}
-        else:
-            raw[k] = v
-    return validate_scene(raw)
+    return validate_scene({"domain": {"size": size}, "boundary": faces,
+                           "air": {"settle": "none"}, **tables})
 
 
 def test_closed_box_keeps_every_fluid_particle_inside():

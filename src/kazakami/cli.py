@@ -15,7 +15,7 @@ from . import __version__
 from .scene import SceneError, builtin_names, load_scene
 
 BAD_INPUT, FAILURE, INTERRUPTED = 2, 1, 130
-BYTES_PER_PARTICLE = 260  # measured order of magnitude: state, pair results, sort buffers
+BYTES_PER_PARTICLE = 250  # measured 237-241 B above the baseline on Fig. 9(a) (performance.md)
 
 
 def _error(msg: str, status: int) -> int:

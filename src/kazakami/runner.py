@@ -14,7 +14,7 @@ import tomli_w
 from tqdm import tqdm
 
 from .io.atomic import atomic_open
-from .io.checkpoint import list_checkpoints, write_checkpoint
+from .io.checkpoint import list_checkpoints, read_checkpoint, write_checkpoint
 from .io.frames import FRAME_DIR, write_frame
 from .io.steplog import StepLog
 from .scene.schema import FACE_NAMES
@@ -135,8 +135,6 @@ def run_simulation(sim, out: Path, *, progress: bool = True, resume: bool = Fals
 
 
 def _resume_wall_time(out: Path) -> float:
-    from .io.checkpoint import read_checkpoint
-
     cps = list_checkpoints(out)
     return float(read_checkpoint(cps[-1])[1].get("wall_time", 0.0)) if cps else 0.0
 

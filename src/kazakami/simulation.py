@@ -121,21 +121,23 @@ class Simulation:
         p = self.particles
         if not needs or p.count(AIR) == 0:
             return None
-        m = self.scene.model
+        self._bin_and_pair_pass()
+        return float(np.median(self.pair.density[: p.n][p.kind == AIR]))
+
+    def _bin_and_pair_pass(self) -> None:
+        """Stages 3–4: sort into cell order, then the pair pass into `self.pair`."""
+        p, m = self.particles, self.scene.model
         grid = bin_particles(p, self.box, SMALL_RADIUS_FACTOR * self.r_air)
-        pair = pair_pass(p, grid, self.box, self.open_face, self.scene.air.spacing_factor,
-                         m.c_int, m.c_vis, m.c_con, self.wkind)
-        return float(np.median(pair.density[: p.n][p.kind == AIR]))
+        self.pair = pair_pass(p, grid, self.box, self.open_face, self.scene.air.spacing_factor,
+                              m.c_int, m.c_vis, m.c_con, self.wkind, out=self.pair)
 
     # ------------------------------------------------------------------ the step
     def step(self) -> StepRecord:
         """Advance one adaptive step (the recipe in the module docstring)."""
-        p, m, t = self.particles, self.scene.model, self.scene.time
+        p, t = self.particles, self.scene.time
         self._emit()
         self._update_radii()
-        grid = bin_particles(p, self.box, SMALL_RADIUS_FACTOR * self.r_air)
-        self.pair = pair_pass(p, grid, self.box, self.open_face, self.scene.air.spacing_factor,
-                              m.c_int, m.c_vis, m.c_con, self.wkind, out=self.pair)
+        self._bin_and_pair_pass()
         acc, tdot = self._particle_terms()
         limits = step_limits(p, acc, self.pair.stiffness[: p.n], self.r_air, t)
         dt, dt_limit = limits.binding()

@@ -1,6 +1,7 @@
 """The inflow particle lifecycle (§4.4), through the whole step."""
 
 import numpy as np
+import pytest
 
 from kazakami.boundaries.faces import FACE_INDEX
 from kazakami.particles import AIR
@@ -28,7 +29,7 @@ def test_pending_coasts_pushes_and_completes_when_inside():
         x = p.position[q, 0]
         if completed_at is None:
             assert np.array_equal(p.velocity[q], [0.7, 0.0, 0.0])  # feels nothing
-            assert p.position[q, 1:] == __import__("pytest").approx(before[1:], abs=0)
+            assert p.position[q, 1:] == pytest.approx(before[1:], abs=0)
             if p.pending[q]:
                 assert x <= p.radius[q]
             else:

@@ -28,7 +28,7 @@ class FixedInflow(BoundaryRule):
             return
         p = ctx.particles
         r = ctx.r_air
-        sep = 2.0 * r * self.lattice_spacing_factor
+        sep = 2.0 * r * self.scene.air.spacing_factor
         cfg = self.scene.boundary.inflow
         pending = [p.position[p.pending]]
         for _ in range(wanted):
@@ -41,7 +41,3 @@ class FixedInflow(BoundaryRule):
             chosen = tries[np.argmax(ok)] if ok.any() else tries[-1]
             ctx.add_inflow(face, chosen, cfg.speed * inward_normal(face))
             pending.append(chosen[None, :])
-
-    @property
-    def lattice_spacing_factor(self) -> float:
-        return self.scene.air.spacing_factor

@@ -145,7 +145,7 @@ def _dotted(path) -> str:
 
 # ----------------------------------------------------------------------------- validation
 def _format_error(err: dict) -> str:
-    loc = _dotted([p for p in err["loc"] if p not in ("function-before[_face(), Face]",)])
+    loc = _dotted(err["loc"])
     kind = err["type"]
     ctx = err.get("ctx") or {}
     if kind == "extra_forbidden":
