@@ -1,7 +1,7 @@
 """§4.2 placement: Table 1 of the paper, exactly."""
 
 import json
-from pathlib import Path
+from importlib import resources
 
 import numpy as np
 import pytest
@@ -9,7 +9,7 @@ import pytest
 from kazakami.lattice import air_radius, lattice_for
 from kazakami.scene import validate_scene
 
-TABLE1 = json.loads((Path(__file__).parent / "data" / "table1.json").read_text())["rows"]
+TABLE1 = json.loads((resources.files("kazakami.scene") / "table1.json").read_text())["rows"]
 DOMAINS = {tuple(r["size"]) + tuple(r["walls"]): r for r in TABLE1}
 
 

@@ -27,7 +27,9 @@ def _load(args) -> object:
     overrides = list(args.set or [])
     if getattr(args, "duration", None) is not None:
         overrides.append(f"scene.duration={args.duration}")
-    return load_scene(args.scene, overrides=overrides)
+    resolution = getattr(args, "resolution", None)
+    return load_scene(args.scene, overrides=overrides,
+                      resolution=1.0 if resolution is None else resolution)
 
 
 # ----------------------------------------------------------------------------- commands
@@ -37,8 +39,8 @@ def cmd_run(args) -> int:
 
     try:
         if args.resume:
-            if args.scene or args.set or args.duration is not None:
-                return _error("--resume OUT takes no SCENE, --set or --duration: the run "
+            if args.scene or args.set or args.duration is not None or args.resolution is not None:
+                return _error("--resume OUT takes no SCENE, --set, --duration or --resolution: the run "
                               "continues with its own scene.toml", BAD_INPUT)
             print(f"resuming {args.resume}", file=sys.stderr)
             sim, summary = resume_simulation(Path(args.resume), progress=not args.quiet)
@@ -125,10 +127,16 @@ def cmd_info(args) -> int:
 
 
 def cmd_scenes(args) -> int:
+    from .scene.paper import TABLE1_RUNS
+
+    print("built-in scenes (kazakami's defaults: settled atmosphere, smoothed upwind inflow):")
     for name in builtin_names():
         scene = load_scene(name)
-        print(f"{name:10s} {scene.scene.description}")
-    print("\neach also runs under the paper's other settings as NAME-inflow, NAME-periodic")
+        print(f"  {name:14s} {scene.scene.description}")
+    print("\nthe paper's runs of Table 1 (NAME-inflow, NAME-periodic, NAME-upwind: the paper's "
+          "rules literally,\nlattice not settled, upwind variant 'paper'):")
+    for figure, name in TABLE1_RUNS:
+        print(f"  {name:14s} Table 1 row {figure}")
     return 0
 
 
@@ -137,6 +145,7 @@ def cmd_demo(args) -> int:
     args.set = args.set or []
     args.resume = None
     args.duration = None
+    args.resolution = None
     args.output = args.output or "runs/demo"
     status = cmd_run(args)
     if status != 0 or args.no_render:
@@ -150,6 +159,39 @@ def cmd_demo(args) -> int:
     return 0
 
 
+def cmd_experiment(args) -> int:
+    from .experiment import ExperimentError, plan_for, run_experiment
+    from .experiment.execute import ExperimentInterrupted
+    from .experiment.report import write_experiment_report
+    from .runner import OutputFolderError
+
+    try:
+        plan = plan_for(args.experiment)
+    except KeyError as exc:
+        return _error(exc.args[0], BAD_INPUT)
+    if args.jobs < 1:
+        return _error(f"--jobs: expected a whole number >= 1, got {args.jobs}", BAD_INPUT)
+    resolution = 1.0 if args.resolution is None else args.resolution
+    out = Path(args.output or Path("experiments") / (
+        plan.name if resolution == 1.0 else f"{plan.name}-r{resolution:g}"))
+    overrides = list(args.set or [])
+    if args.duration is not None:
+        overrides.append(f"scene.duration={args.duration}")
+    try:
+        folders = run_experiment(plan, out, resolution=resolution, jobs=args.jobs,
+                                 overrides=overrides, progress=not args.quiet)
+        report = write_experiment_report(plan, folders, out / "report", resolution=resolution,
+                                         sheets=not args.no_sheets)
+    except (SceneError, ExperimentError, OutputFolderError) as exc:
+        return _error(str(exc), BAD_INPUT)
+    except ExperimentInterrupted as exc:
+        print(f"kazakami: experiment stopped ({exc}); run the same command to continue",
+              file=sys.stderr)
+        return INTERRUPTED
+    print(f"report: {report}")
+    return 0
+
+
 # ----------------------------------------------------------------------------- parser
 def _add_scene_args(p: argparse.ArgumentParser, scene_required: bool = True) -> None:
     p.add_argument("scene", nargs=None if scene_required else "?", metavar="SCENE",
@@ -157,6 +199,10 @@ def _add_scene_args(p: argparse.ArgumentParser, scene_required: bool = True) -> 
     p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
                    help="override a scene key (TOML value syntax), e.g. --set scene.duration=2 "
                         "or --set 'explosion[0].count=500'; repeatable")
+    p.add_argument("--resolution", type=float, metavar="F",
+                   help="coarser preview, 0 < F <= 1: particles 1/F^3 heavier (radius and "
+                        "spacing x 1/F), flame counts x F^3, c_int and c_vis x 1/F^3 "
+                        "(docs/reproduction.md)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -201,12 +247,36 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     demo.set_defaults(func=cmd_demo)
 
+    experiment = sub.add_parser(
+        "experiment", help="run one of the paper's experiments and compare its runs",
+        description="Run every run of EXPERIMENT (the paper's settings of a figure, literally, "
+                    "plus kazakami's defaults in each domain) into OUT/runs and write the "
+                    "comparison into OUT/report. Finished runs are reused and stopped ones "
+                    "resumed, so the same command continues a stopped experiment.")
+    experiment.add_argument("experiment", metavar="EXPERIMENT", help="fig9 or fig8")
+    experiment.add_argument("-o", "--output", metavar="OUT",
+                            help="experiment folder (default experiments/NAME[-rF])")
+    experiment.add_argument("--resolution", type=float, metavar="F",
+                            help="coarser runs, 0 < F <= 1 (as for 'run')")
+    experiment.add_argument("--jobs", type=int, default=1, metavar="N",
+                            help="runs in parallel processes (numba threads split among them)")
+    experiment.add_argument("--duration", type=float, metavar="T",
+                            help="simulated seconds of every run (default: the paper's)")
+    experiment.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
+                            help="override a key in every run's scene; repeatable")
+    experiment.add_argument("--no-sheets", action="store_true",
+                            help="skip the contact sheets in the report")
+    experiment.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
+    experiment.set_defaults(func=cmd_experiment)
+
     try:
         from .render.commands import register
     except ImportError:  # pragma: no cover
         register = None
     if register is not None:
         register(sub)
+    from .analysis.commands import register as register_compare
+    register_compare(sub)
     return parser
 
 

@@ -101,3 +101,80 @@ def accept(cand, excl, cand_source, obstacles, obstacle_row, limit) -> np.ndarra
         np.ascontiguousarray(obstacle_row, np.int64),
         int(limit),
     )
+
+
+@njit(cache=True)
+def first_clear(groups, sep, obstacles):
+    """For each group of tries (w, t, 3), in order, the first try farther than `sep` from every
+    obstacle and every earlier choice, or its last try when none is (then it is taken anyway).
+    Obstacles and choices are kept in one grid of cells of side >= `sep` (linked lists), so the
+    cost is linear in w t plus the obstacles. Returns the choices (w, 3)."""
+    w, t = groups.shape[0], groups.shape[1]
+    k = len(obstacles)
+    chosen = np.empty((w, 3))
+    if w == 0:
+        return chosen
+    lo = np.empty(3)
+    hi = np.empty(3)
+    for a in range(3):
+        lo[a] = groups[:, :, a].min()
+        hi[a] = groups[:, :, a].max()
+        if k > 0:
+            lo[a] = min(lo[a], obstacles[:, a].min())
+            hi[a] = max(hi[a], obstacles[:, a].max())
+    h = max(sep, 1e-9)
+    while True:  # cells of side >= sep; grow them if the grid would be huge
+        dims = np.empty(3, np.int64)
+        for a in range(3):
+            dims[a] = int((hi[a] - lo[a]) / h) + 1
+        if dims[0] * dims[1] * dims[2] <= 4_000_000:
+            break
+        h *= 1.5
+    head = np.full(dims[0] * dims[1] * dims[2], -1, np.int64)
+    pts = np.empty((k + w, 3))
+    nxt = np.empty(k + w, np.int64)
+    n = 0
+    for o in range(k):
+        pts[n] = obstacles[o]
+        cell = _cell(pts[n], lo, h, dims)
+        nxt[n] = head[cell]
+        head[cell] = n
+        n += 1
+    r2 = sep * sep
+    for g in range(w):
+        pick = t - 1
+        for c in range(t):
+            x = groups[g, c]
+            cell = _cell(x, lo, h, dims)
+            cz = cell % dims[2]
+            cy = (cell // dims[2]) % dims[1]
+            cx = cell // (dims[1] * dims[2])
+            clear = True
+            for ax in range(max(cx - 1, 0), min(cx + 1, dims[0] - 1) + 1):
+                for ay in range(max(cy - 1, 0), min(cy + 1, dims[1] - 1) + 1):
+                    for az in range(max(cz - 1, 0), min(cz + 1, dims[2] - 1) + 1):
+                        q = head[(ax * dims[1] + ay) * dims[2] + az]
+                        while q >= 0 and clear:
+                            d2 = ((pts[q, 0] - x[0]) ** 2 + (pts[q, 1] - x[1]) ** 2
+                                  + (pts[q, 2] - x[2]) ** 2)
+                            if d2 < r2:
+                                clear = False
+                            q = nxt[q]
+            if clear:
+                pick = c
+                break
+        chosen[g] = groups[g, pick]
+        pts[n] = chosen[g]
+        cell = _cell(pts[n], lo, h, dims)
+        nxt[n] = head[cell]
+        head[cell] = n
+        n += 1
+    return chosen
+
+
+@njit(cache=True)
+def _cell(x, lo, h, dims):
+    cx = min(int((x[0] - lo[0]) / h), dims[0] - 1)
+    cy = min(int((x[1] - lo[1]) / h), dims[1] - 1)
+    cz = min(int((x[2] - lo[2]) / h), dims[2] - 1)
+    return (cx * dims[1] + cy) * dims[2] + cz

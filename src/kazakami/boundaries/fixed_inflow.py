@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import BoundaryRule, StepContext
-from .exclusion import accept
+from .exclusion import first_clear
 from .faces import inward_normal, place_at_distance
 
 
@@ -22,22 +22,19 @@ class FixedInflow(BoundaryRule):
     order = 2
 
     def apply(self, ctx: StepContext) -> None:
-        events = int(ctx.events.outflow.sum())
-        wanted = min(events, ctx.room())
+        wanted = min(int(ctx.events.outflow.sum()), ctx.room())
         if wanted <= 0:
             return
         p = ctx.particles
         r = ctx.r_air
-        sep = 2.0 * r * self.scene.air.spacing_factor
         cfg = self.scene.boundary.inflow
-        pending = [p.position[p.pending]]
-        for _ in range(wanted):
-            face = self.faces[int(ctx.rng.integers(len(self.faces)))]
-            obstacles = np.concatenate(pending)
-            tries = ctx.rng.random((cfg.tries, 3)) * ctx.box
-            place_at_distance(tries, face, ctx.box, -r)
-            ok = accept(tries, np.full(cfg.tries, sep), np.full(cfg.tries, -1), obstacles,
-                        np.arange(len(obstacles)), 1)
-            chosen = tries[np.argmax(ok)] if ok.any() else tries[-1]
-            ctx.add_inflow(face, chosen, cfg.speed * inward_normal(face))
-            pending.append(chosen[None, :])
+        faces = np.asarray(self.faces)[ctx.rng.integers(len(self.faces), size=wanted)]
+        tries = ctx.rng.random((wanted, cfg.tries, 3)) * ctx.box
+        for face in np.unique(faces):
+            block = tries[faces == face]  # a copy: place it, then write it back
+            place_at_distance(block, int(face), ctx.box, -r)
+            tries[faces == face] = block
+        chosen = first_clear(tries, 2.0 * r * self.scene.air.spacing_factor,
+                             np.ascontiguousarray(p.position[p.pending]))
+        for face in np.unique(faces):
+            ctx.add_inflow(int(face), chosen[faces == face], cfg.speed * inward_normal(int(face)))

@@ -10,7 +10,9 @@ from typing import Any, Iterable, Mapping
 
 import pydantic
 
-from .schema import SETTINGS, Scene
+from .paper import SETTING_NAMES, apply_paper_rules
+from .resolution import at_resolution
+from .schema import Scene
 
 BUILTIN_PACKAGE = "kazakami.scene.builtin"
 
@@ -42,7 +44,7 @@ def _builtin_text(name: str) -> str | None:
 
 
 def _resolve_source(path_or_name: str | Path) -> tuple[dict, str]:
-    """Raw TOML dict and a label for messages; `NAME-SETTING` selects a paper setting."""
+    """Raw TOML dict and a label for messages; `NAME-SETTING` is the paper's run (`paper.py`)."""
     label = str(path_or_name)
     p = Path(path_or_name)
     if p.is_file() or p.suffix == ".toml" or "/" in label:
@@ -54,17 +56,18 @@ def _resolve_source(path_or_name: str | Path) -> tuple[dict, str]:
     setting = None
     if text is None and "-" in label:
         base, _, setting = label.rpartition("-")
-        if setting in SETTINGS:
+        if setting in SETTING_NAMES:
             text = _builtin_text(base)
     if text is None:
         raise SceneError(
             [f"no scene file or built-in scene named {label!r}; built-in scenes: "
-             + ", ".join(builtin_names()) + " (each also as NAME-inflow, NAME-periodic, NAME-upwind)"],
+             + ", ".join(builtin_names()) + " (each also as the paper's runs NAME-inflow, NAME-periodic, "
+             "NAME-upwind)"],
             label,
         )
     raw = _parse(text, f"built-in scene {label}")
     if setting is not None:
-        raw.setdefault("boundary", {})["setting"] = setting
+        apply_paper_rules(raw, setting)
         raw.setdefault("scene", {})["name"] = label
     return raw, f"built-in scene {label}"
 
@@ -200,11 +203,13 @@ def validate_scene(raw: dict, label: str = "scene") -> Scene:
         raise SceneError(problems, label) from None
 
 
-def load_scene(path_or_name: str | Path, overrides: Iterable[str] | Mapping[str, Any] = ()) -> Scene:
-    """Load a scene from a TOML path or a built-in name, apply `--set` style overrides, validate.
+def load_scene(path_or_name: str | Path, overrides: Iterable[str] | Mapping[str, Any] = (),
+               resolution: float = 1.0) -> Scene:
+    """Load a scene from a TOML path or a built-in name, apply `--set` style overrides, validate,
+    and coarsen it by `resolution` (`kazakami.scene.resolution`; 1 leaves it as it is).
 
     >>> scene = load_scene("demo", overrides=["scene.duration=1.0"])
     """
     raw, label = _resolve_source(path_or_name)
     apply_overrides(raw, overrides)
-    return validate_scene(raw, label)
+    return at_resolution(validate_scene(raw, label), resolution)

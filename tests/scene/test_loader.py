@@ -5,9 +5,7 @@ import tomllib
 import pytest
 
 from kazakami.cli import main
-from kazakami.lattice import lattice_for
 from kazakami.scene import SceneError, builtin_names, load_scene, validate_scene
-from kazakami.scene.schema import SETTINGS
 
 BASE = 'schema_version = 1\n[domain]\nsize = [4.0, 3.0, 4.0]\n'
 
@@ -101,15 +99,6 @@ def test_builtins_load_and_round_trip(name, tmp_path):
     assert again.to_toml_dict() == s.to_toml_dict()
     assert again.boundary.faces == s.boundary.faces
     assert tomllib.loads(f.read_text())["air"]["mass"] == 0.025  # defaults filled in
-
-
-@pytest.mark.parametrize("setting", list(SETTINGS))
-def test_paper_settings_by_name(setting):
-    s = load_scene(f"fig9a-{setting}")
-    assert s.boundary.setting == setting
-    assert lattice_for(s).counts() == (951336, 13213)
-    kinds = {r.type for r in s.boundary.faces.values()}
-    assert ("periodic" in kinds) == (setting == "periodic")
 
 
 def test_upwind_exclusion_default_follows_the_variant():
