@@ -174,9 +174,10 @@ def test_builtin_scenes_step(name):
     overrides = ['air.settle="none"']
     if not small:  # crop the paper's domains, keeping their boundary setup and explosion
         L = [min(v, 6.0) for v in scene.domain.size]
-        e = scene.explosion[0]
-        overrides += [f"domain.size={L}", f"explosion[0].position={[min(p, l / 2) for p, l in zip(e.position, L)]}",
-                      "explosion[0].count=200"]
+        overrides.append(f"domain.size={L}")
+        for i, e in enumerate(scene.explosion):
+            overrides += [f"explosion[{i}].position={[min(p, l / 2) for p, l in zip(e.position, L)]}",
+                          f"explosion[{i}].count=200", f"explosion[{i}].start=0.0"]
     sim = Simulation(load_scene(name, overrides=overrides))
     for _ in range(5):
         sim.step()
