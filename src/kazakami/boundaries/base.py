@@ -69,6 +69,15 @@ class StepContext:
         r_max = float(particles.radius.max()) if particles.n else r_air
         self.reach = 6.0 * r_max if reach is None else reach
         self._near = None
+        self._outside = None
+
+    @property
+    def outside(self) -> np.ndarray:
+        """Rows of [0, n_start) outside the box (`d_b < 0` on some face): all that wall safety
+        and outflow can act on, usually a few hundred rows."""
+        if self._outside is None:
+            self._outside = near_faces(self.particles.position[: self.n_start], self.box, 0.0)
+        return self._outside
 
     @property
     def near(self) -> np.ndarray:

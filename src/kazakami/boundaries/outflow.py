@@ -26,7 +26,7 @@ def _leaving(position, radius, kind, pending, doomed, rows, box, face):
 def leaving(ctx: StepContext, face: int) -> np.ndarray:
     """Rows of fluid, non-pending particles that have left `face` (`d_b < -r`)."""
     p = ctx.particles
-    rows = ctx.near
+    rows = ctx.outside  # d_b < -r implies outside the box
     return rows[_leaving(p.position, p.radius, p.kind, p.pending, ctx.doomed, rows, ctx.box, face)]
 
 

@@ -18,7 +18,7 @@ class WallSafety(BoundaryRule):
 
     def apply(self, ctx: StepContext) -> None:
         p = ctx.particles
-        rows = ctx.near[p.kind[ctx.near] != WALL]
+        rows = ctx.outside[p.kind[ctx.outside] != WALL]
         for face in self.faces:
             axis = face // 2
             crossed = rows[signed_distance(p.position[rows], face, ctx.box) < 0.0]

@@ -26,7 +26,8 @@ def write_experiment_report(plan: Experiment, folders: list[Path], out: Path, *,
     report = Path(write_report(result, out, sheets=sheets))
     if report.is_dir():
         report = report / "report.md"
-    claims = claims_markdown(plan, result, resolution)
+    own = own_largest_discrepancy(plan, folders, progress) if len(plan.domains) > 1 else None
+    claims = claims_markdown(plan, result, resolution, own)
     if len(plan.domains) > 1:
         plot_by_domain(plan, result, report.parent / BY_DOMAIN_PLOT)
         claims += f"\n![the averages against the domain length]({BY_DOMAIN_PLOT})\n"
@@ -36,12 +37,30 @@ def write_experiment_report(plan: Experiment, folders: list[Path], out: Path, *,
     return report
 
 
+def own_largest_discrepancy(plan: Experiment, folders: list[Path], progress: bool) -> dict:
+    """{setting: {run: D}}: each run against the largest domain of its own setting. A setting
+    whose result does not depend on the domain scores near 0 in every domain."""
+    from ..analysis import compare_runs
+
+    by_name = {Path(f).name: Path(f) for f in folders}
+    out = {}
+    for setting in SETTING_LABELS:
+        names = [n for n in plan.runs if setting_of(n) == setting and n in by_name]
+        if len(names) < 2:
+            continue
+        result = compare_runs([by_name[n] for n in names], reference=by_name[names[-1]],
+                              labels=names, progress=progress)
+        out[setting] = {r.label: r.averages["discrepancy"] for r in result.runs}
+    return out
+
+
 def _fmt(v, spec=".3f") -> str:
     return "–" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, spec)
 
 
-def claims_markdown(plan: Experiment, result, resolution: float) -> str:
-    """Markdown: each run beside its Table 1 row, then the figure's claims in numbers."""
+def claims_markdown(plan: Experiment, result, resolution: float, own: dict | None = None) -> str:
+    """Markdown: each run beside its Table 1 row, then the figure's claims in numbers, then
+    (with `own`) each setting against its own largest domain."""
     rows = {r["scene"]: r for r in table1()}
     runs = {r.label: r for r in result.runs}
     lines = [f"## Against the paper ({plan.description})", ""]
@@ -66,7 +85,23 @@ def claims_markdown(plan: Experiment, result, resolution: float) -> str:
     lines.append("")
     if plan.name == "fig9":
         lines += _fig9_claims(runs)
+    if own:
+        lines += _own_largest_table(plan, own)
     return "\n".join(lines) + "\n"
+
+
+def _own_largest_table(plan: Experiment, own: dict) -> list[str]:
+    sizes = list(plan.domains)
+    out = ["### Each setting against its own largest domain", "",
+           "Discrepancy of each domain from the largest domain *of the same setting*: how much "
+           "a setting's result still depends on the size of the domain.", "",
+           "| setting | " + " | ".join(sizes) + " |", "|---|" + "---|" * len(sizes)]
+    for setting, values in own.items():
+        cells = [_fmt(values.get(d if setting == "kazakami" else f"{d}-{setting}"))
+                 for d in sizes]
+        out.append(f"| {SETTING_LABELS[setting]} | " + " | ".join(cells) + " |")
+    out.append("")
+    return out
 
 
 def _fig9_claims(runs: dict) -> list[str]:

@@ -1,0 +1,268 @@
+"""Does the cost of a step grow linearly with the particle count? Particle-steps/s of the full
+`Simulation.step()` at ~100k, ~300k and ~1M air and on the Fig. 11 domain (2,560,410 air).
+
+Every case is the built-in scene's default setting (upwind inflow on the five open faces, a
+wall below) with `air.settle = "none"` (the §4.2 lattice, no minimisation), an explosion
+emitting, measured like the emission case of `benchmarks/step_throughput.py` and by its own
+worker (imported, not copied): a fresh subprocess per case, so that the peak memory is the
+case's own; kernels compiled first on the tiny `demo` scene; the scene advanced until enough
+flames exist, then `--steps` steps measured (median); per step, the cores other processes
+used, from /proc/stat.
+
+- **100k, 300k**: fig9a's domain scaled down at its 2.5 : 1 : 1 aspect to about that many air
+  particles (the explosion keeps fig9a's centre, radius and velocity); any `NNNk` / `N.NM`
+  case name gives such a domain. **1M**: fig9a as it is (951,336 air + 13,213 wall).
+  **fig11**: the built-in Fig. 11 domain (2,560,410 air + 15,805 wall).
+- **Emission in proportion**: flames cost ~8x an air particle in the pair pass, so a fixed
+  flame count would weigh ten times more at 100k than at 1M. Each case gets fig9a's emission
+  rate per particle (50,000 flames per second per 964,549 particles: the counts of the
+  explosions that start first, scaled) and is measured once it holds the flame share of the fig9a emission benchmark
+  (3,000 per 964,549). `--scene-emission` keeps every scene's own count and uses a fixed
+  `--flames-first`.
+
+    python benchmarks/scaling.py                          # 100k, 300k, 1M, fig11; 5 steps each
+    python benchmarks/scaling.py --cases 100k,300k --steps 8 --json scaling.json
+    python benchmarks/scaling.py --wait-idle 240          # wait for a quiet machine per case
+
+The spread is max / min of the cases' median particle-steps/s (target: within 25 %, <= 1.25).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import re
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+
+sys.path.insert(0, str(HERE))  # the sibling benchmark scripts (benchmarks/ is no package)
+
+
+import step_throughput as st
+
+# fig9a: 180 x 72 x 72 lattice cells, 964,549 particles; lateral explosion of 50,000 flames in 1 s
+FIG9A_CELLS = (180, 72, 72)
+FIG9A_PARTICLES = 964_549
+FIG9A_FLAMES_PER_S = 50_000
+FLAME_SHARE = 3000 / FIG9A_PARTICLES  # step_throughput's emission case: 3,000 flames in fig9a
+DEFAULT_CASES = "100k,300k,1M,fig11"
+SPREAD_TARGET = 1.25
+
+
+def lattice_spacing(k=0.003, mass=0.025, temperature=288.0, spacing_factor=0.8) -> float:
+    """`2 r_air c_dis` of the default air (kazakami.lattice)."""
+    r = (3.0 * k * mass * temperature / (4.0 * math.pi)) ** (1.0 / 3.0)
+    return 2.0 * r * spacing_factor
+
+
+def fig9a_sized(n_air: int) -> dict:
+    """fig9a's domain at its 2.5 : 1 : 1 aspect with about `n_air` air particles (upwind
+    setting: walls only at y-). Returns the overrides, the lattice cells and the counts."""
+    s = lattice_spacing()
+    best = None
+    for cy in range(4, 1000):
+        cx = max(1, round(2.5 * cy))
+        air = (cx + 1) * cy * (cy + 1)  # (cx+1)(cy+1)(cz+1) positions minus the y- wall plane
+        if best is None or abs(air - n_air) < abs(best[1] - n_air):
+            best = ((cx, cy, cy), air)
+        if air > 2 * n_air:
+            break
+    cells, air = best
+    size = [c * s for c in cells]
+    wall = (cells[0] + 1) * (cells[2] + 1)
+    x, y = min(8.0, 0.4 * size[0]), min(3.0, 0.35 * size[1])  # fig9a's where it fits
+    radius = min(1.5, 0.5 * y)
+    overrides = ["domain.size=[{:.6f}, {:.6f}, {:.6f}]".format(*size),
+                 f"explosion[0].position=[{x:.6f}, {y:.6f}, {0.5 * size[2]:.6f}]",
+                 f"explosion[0].radius={radius:.6f}"]
+    return {"overrides": overrides, "cells": cells, "n_air": air, "n_wall": wall,
+            "particles": air + wall}
+
+
+def parse_size(name: str) -> int | None:
+    """'100k' -> 100000, '1.5M' -> 1500000, '250000' -> 250000; None if not a size."""
+    m = re.fullmatch(r"(\d+(?:\.\d+)?)([kKmM]?)", name)
+    if not m:
+        return None
+    mult = {"": 1, "k": 1_000, "m": 1_000_000}[m.group(2).lower()]
+    return round(float(m.group(1)) * mult)
+
+
+def case_spec(name: str, scene_emission: bool = False) -> dict:
+    """Scene, overrides and particle count of a case: 'fig11', '1M' (fig9a as it is) or a
+    size ('100k') for a scaled fig9a domain."""
+    if name == "fig11":
+        spec = {"scene": "fig11", "overrides": [], "particles": 2_560_410 + 15_805}
+    elif name in ("1M", "fig9a"):
+        spec = {"scene": "fig9a", "overrides": [], "particles": FIG9A_PARTICLES}
+    else:
+        n = parse_size(name)
+        if n is None:
+            raise SystemExit(f"unknown case {name!r}: fig11, 1M or a size such as 100k")
+        spec = {"scene": "fig9a", **fig9a_sized(n)}
+        spec["overrides"] = list(spec["overrides"])
+    spec["name"] = name
+    if not scene_emission:
+        spec["overrides"] += emission_overrides(spec["scene"], spec["overrides"],
+                                                spec["particles"])
+        spec["flames_first"] = max(1, round(FLAME_SHARE * spec["particles"]))
+    return spec
+
+
+def emission_overrides(scene: str, overrides: list[str], particles: int) -> list[str]:
+    """Counts for the explosions that emit from the start, so that together they emit fig9a's
+    flames per second per particle (shared in proportion to their own rates)."""
+    from kazakami.scene import load_scene
+
+    sc = load_scene(scene, overrides=['air.settle="none"', *overrides])
+    first = min((e.start for e in sc.explosion), default=0.0)
+    now = [(i, e) for i, e in enumerate(sc.explosion) if e.start <= first + 1e-9]
+    rates = [e.count / e.duration for _, e in now]
+    target = FIG9A_FLAMES_PER_S * particles / FIG9A_PARTICLES  # flames per second
+    return [f"explosion[{i}].count={max(1, round(target * r / sum(rates) * e.duration))}"
+            for (i, e), r in zip(now, rates)]
+
+
+def _worker_argv(spec: dict, args) -> list[str]:
+    flames = spec.get("flames_first", args.flames_first)
+    argv = ["--_worker", "emission", "--scene", spec["scene"], "--threads", str(args.threads),
+            "--jit-scene", "demo", "--steps", str(args.steps), "--warmup", str(args.warmup),
+            "--flames-first", str(flames), "--max-preroll", str(args.max_preroll),
+            "--wait-idle", str(args.wait_idle), "--no-diagnose"]
+    for o in [*spec["overrides"], *args.set]:
+        argv += ["--set", o]
+    return argv
+
+
+def run_case(spec: dict, args) -> dict:
+    t0 = time.perf_counter()
+    raw = st._run_worker(_worker_argv(spec, args))
+    summary = st.summarise_case([raw])
+    stages = summary["stages_median_s"]
+    return {
+        "case": spec["name"], "scene": spec["scene"], "overrides": raw["overrides"],
+        "flames_first": spec.get("flames_first", args.flames_first),
+        "particles": summary["particles_median"],
+        "flames": [summary["flames_min"], summary["flames_max"]],
+        "steps": summary["steps_measured"], "preroll_steps": raw["preroll_steps"],
+        "preroll_stop": raw["preroll_stop"],
+        "median_s_per_step": summary["median_s_per_step"],
+        "particle_steps_per_s": summary["median_particle_steps_per_s"],
+        "uncontended_steps": summary["idle_steps"],
+        "uncontended_particle_steps_per_s": summary["idle_median_particle_steps_per_s"],
+        "other_cores": summary["median_other_cores"],
+        "peak_bytes_per_particle": summary["peak_bytes_per_particle"],
+        "dt_median": summary["dt_median"], "dt_limits": summary["dt_limits"],
+        "stages_median_s": {k: stages.get(k) for k in ("bin", "pair_pass", "boundaries")},
+        "build_s": summary["build_s"], "wall_s": time.perf_counter() - t0,
+        "code": summary["code"], "threads": summary["threads"],
+    }
+
+
+def spread(values) -> float | None:
+    v = [x for x in values if x]
+    return max(v) / min(v) if len(v) > 1 else None
+
+
+def print_table(results: list[dict]) -> None:
+    w = 14
+    names = [r["case"] for r in results]
+    rows = [
+        ("particles (median)", lambda r: f"{r['particles']:,.0f}"),
+        ("flames in measured steps", lambda r: "{:,}-{:,}".format(*r["flames"])),
+        ("steps measured", lambda r: f"{r['steps']}"),
+        ("median s/step", lambda r: f"{r['median_s_per_step']:.3f}"),
+        ("particle-steps/s", lambda r: f"{r['particle_steps_per_s'] / 1e6:.2f} M"),
+        ("  uncontended steps", lambda r: f"{r['uncontended_steps']}"),
+        ("  uncontended p-steps/s", lambda r: "-" if not r["uncontended_steps"] else
+         f"{r['uncontended_particle_steps_per_s'] / 1e6:.2f} M"),
+        ("other processes [cores]", lambda r: "?" if r["other_cores"] is None else
+         f"{r['other_cores']:.2f}"),
+        ("peak bytes/particle", lambda r: "-" if r["peak_bytes_per_particle"] is None else
+         f"{r['peak_bytes_per_particle']:.0f}"),
+        ("median dt [ms]", lambda r: f"{1e3 * r['dt_median']:.2f}"),
+        ("bin ms/step", lambda r: _ms(r["stages_median_s"]["bin"])),
+        ("pair pass ms/step", lambda r: _ms(r["stages_median_s"]["pair_pass"])),
+        ("boundaries ms/step", lambda r: _ms(r["stages_median_s"]["boundaries"])),
+        ("pair pass ns/particle", lambda r: "-" if not r["stages_median_s"]["pair_pass"] else
+         f"{1e9 * r['stages_median_s']['pair_pass'] / r['particles']:.0f}"),
+    ]
+    print()
+    print(f"{'':28}" + "".join(f"{n:>{w}}" for n in names))
+    for label, fmt in rows:
+        print(f"{label:28}" + "".join(f"{fmt(r):>{w}}" for r in results))
+    s_all = spread([r["particle_steps_per_s"] for r in results])
+    s_idle = spread([r["uncontended_particle_steps_per_s"] for r in results])
+    print()
+    if s_all is not None:
+        print(f"spread of particle-steps/s (max/min): {s_all:.2f} "
+              f"({'within' if s_all <= SPREAD_TARGET else 'NOT within'} the 25 % target); "
+              f"uncontended medians: {'-' if s_idle is None else f'{s_idle:.2f}'}")
+    codes = sorted({c for r in results for c in r["code"]})
+    print(f"code measured: {', '.join(codes)}"
+          + ("  <-- the sources changed between cases" if len(codes) > 1 else ""))
+
+
+def _ms(v) -> str:
+    return "-" if v is None else f"{1e3 * v:.1f}"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--cases", default=DEFAULT_CASES,
+                    help=f"comma list of sizes (100k, 300k: scaled fig9a), 1M (fig9a) and "
+                         f"fig11 (default {DEFAULT_CASES})")
+    ap.add_argument("--steps", type=int, default=5, help="measured steps per case (default 5)")
+    ap.add_argument("--warmup", type=int, default=2,
+                    help="unmeasured steps before measuring (at least; default 2)")
+    ap.add_argument("--threads", type=int, default=2, help="numba threads (default 2)")
+    ap.add_argument("--scene-emission", action="store_true",
+                    help="keep each scene's own explosion count; measure after --flames-first "
+                         "flames (default: emission and flame share in proportion to size)")
+    ap.add_argument("--flames-first", type=int, default=3000,
+                    help="with --scene-emission: flames before measuring (default 3000)")
+    ap.add_argument("--max-preroll", type=int, default=400,
+                    help="give up advancing after this many steps (default 400)")
+    ap.add_argument("--wait-idle", type=float, default=0.0, metavar="SECONDS",
+                    help="wait up to this long for an idle machine before each case's steps")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=TOML",
+                    help="extra scene override for every case")
+    ap.add_argument("--json", metavar="PATH", help="also write the figures as JSON")
+    args = ap.parse_args(argv)
+
+    specs = [case_spec(c.strip(), args.scene_emission) for c in args.cases.split(",")
+             if c.strip()]
+    results = []
+    machine = st.machine_info()
+    for spec in specs:
+        print(f"{spec['name']}: {spec['scene']} {' '.join(spec['overrides'])} "
+              f"(~{spec['particles']:,} particles), {args.steps} steps ...", flush=True)
+        r = run_case(spec, args)
+        print(f"    {r['particles']:,.0f} particles, {r['flames'][0]:,}-{r['flames'][1]:,} "
+              f"flames, {r['median_s_per_step']:.3f} s/step, "
+              f"{r['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s, "
+              f"{r['peak_bytes_per_particle']:.0f} B/particle peak "
+              f"({r['preroll_steps']} steps before measuring, {r['wall_s']:.0f} s)", flush=True)
+        results.append(r)
+    machine["loadavg_end"] = list(os.getloadavg())
+    print_table(results)
+    if args.json:
+        report = {"machine": machine, "args": vars(args), "cases": results,
+                  "spread": spread([r["particle_steps_per_s"] for r in results]),
+                  "spread_uncontended": spread([r["uncontended_particle_steps_per_s"]
+                                                for r in results]),
+                  "spread_target": SPREAD_TARGET}
+        Path(args.json).write_text(json.dumps(report, indent=1))
+        print(f"wrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
