@@ -66,6 +66,11 @@ class RunSummary:
     settle: SettleSummary = field(default_factory=SettleSummary)
 
 
+def frame_count(scene: Scene) -> int:
+    """Frames after frame 0 of a run of `scene`: the last lands on `round(duration * fps) / fps`."""
+    return max(1, int(round(scene.scene.duration * scene.scene.fps)))
+
+
 class Simulation:
     """A scene's particles and clock. `step()` advances one adaptive step; `run(out)` writes
     frames, the log and checkpoints. Particle arrays are readable as `sim.particles.position`
@@ -231,8 +236,8 @@ class Simulation:
     # ------------------------------------------------------------------ running
     @property
     def n_frames(self) -> int:
-        """Frames after frame 0: the last lands on `round(duration * fps) / fps`."""
-        return max(1, int(round(self.scene.scene.duration * self.scene.scene.fps)))
+        """Frames after frame 0 (`frame_count`)."""
+        return frame_count(self.scene)
 
     def run(self, out, *, progress: bool = True, resume: bool = False) -> RunSummary:
         """Run to the scene's duration, writing into folder `out` (see `kazakami.io`)."""

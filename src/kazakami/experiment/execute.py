@@ -27,6 +27,7 @@ from ..io.atomic import atomic_open
 from ..io.checkpoint import list_checkpoints
 from ..lattice import lattice_for
 from ..scene import load_scene
+from ..simulation import frame_count
 from .plans import Experiment
 
 MANIFEST = "experiment.json"
@@ -50,13 +51,9 @@ def run_state(out: Path, scene) -> str:
     summary = out / "summary.json"
     if summary.exists():
         done = json.loads(summary.read_text())
-        if not done.get("interrupted") and done.get("frames", 0) >= _frames(scene):
+        if not done.get("interrupted") and done.get("frames", 0) >= frame_count(scene):
             return "finished"
     return "stopped" if list_checkpoints(out) else "new"
-
-
-def _frames(scene) -> int:
-    return max(1, int(round(scene.scene.duration * scene.scene.fps)))
 
 
 def run_one(name: str, out: str, resolution: float, overrides: list[str], progress: bool,
