@@ -4,6 +4,7 @@ sets them against the paper's Table 1 and its claims (SPEC §8)."""
 from __future__ import annotations
 
 import math
+from itertools import pairwise
 from pathlib import Path
 
 from ..scene.paper import table1
@@ -65,13 +66,13 @@ def claims_markdown(plan: Experiment, result, resolution: float, own: dict | Non
     runs = {r.label: r for r in result.runs}
     lines = [f"## Against the paper ({plan.description})", ""]
     if resolution != 1.0:
-        lines += [f"These runs are at resolution {resolution:g}: about {resolution ** 3:.3g} of "
-                  "the paper's particles each (counts are not comparable one to one; ratios "
-                  "are). Their seconds were measured on this machine; the paper's on a "
-                  "4-core Core i7 3.5 GHz.", ""]
-    lines += ["| run | setting | air + wall (ours) | air + wall (paper) | steps (ours / paper) "
-              "| s/step (ours / paper) | discrepancy | backflow | front p90 (final) "
-              "| air drift along d |", "|" + "---|" * 10]
+        lines += [(f"These runs are at resolution {resolution:g}: about {resolution ** 3:.3g} of "
+                   "the paper's particles each (counts are not comparable one to one; ratios "
+                   "are). Their seconds were measured on this machine; the paper's on a "
+                   "4-core Core i7 3.5 GHz."), ""]
+    lines += [("| run | setting | air + wall (ours) | air + wall (paper) | steps (ours / paper) "
+               "| s/step (ours / paper) | discrepancy | backflow | front p90 (final) "
+               "| air drift along d |"), "|" + "---|" * 10]
     for label, r in runs.items():
         paper = rows.get(label)
         ours_n = r.counts["air_start"] + r.counts["wall_start"]
@@ -93,8 +94,8 @@ def claims_markdown(plan: Experiment, result, resolution: float, own: dict | Non
 def _own_largest_table(plan: Experiment, own: dict) -> list[str]:
     sizes = list(plan.domains)
     out = ["### Each setting against its own largest domain", "",
-           "Discrepancy of each domain from the largest domain *of the same setting*: how much "
-           "a setting's result still depends on the size of the domain.", "",
+           ("Discrepancy of each domain from the largest domain *of the same setting*: how much "
+            "a setting's result still depends on the size of the domain."), "",
            "| setting | " + " | ".join(sizes) + " |", "|---|" + "---|" * len(sizes)]
     for setting, values in own.items():
         cells = [_fmt(values.get(d if setting == "kazakami" else f"{d}-{setting}"))
@@ -125,7 +126,7 @@ def _fig9_claims(runs: dict) -> list[str]:
                f"reference fig9d-inflow).")
     for setting in ("inflow", "periodic"):
         series = [d(f"fig9{s}-{setting}") for s in "abcd"]
-        shrinks = all(x > y for x, y in zip(series, series[1:]))
+        shrinks = all(x > y for x, y in pairwise(series))
         shown = ", ".join(f"({s}) {_fmt(v)}" for s, v in zip("abcd", series))
         out.append(f"- **Does the discrepancy of {SETTING_LABELS[setting]} shrink as the domain "
                    f"grows?** {'Yes' if shrinks else 'Not monotonically'}: {shown}"
