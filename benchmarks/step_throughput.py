@@ -512,17 +512,23 @@ def worker_steps(args) -> dict:
     return res
 
 
-def worker_interleaved(args) -> dict:
-    """Both cases in one process, their measured steps alternating (quiet, emission, quiet,
-    ...), so that slow drifts in the machine's load hit both alike: the fair way to compare
-    them on a shared machine. No memory figures (two simulations live at once)."""
+def _both_cases(args):
+    """(setup, [quiet, emission], waited): both cases built in this process and advanced to
+    their measured steps, sharing one stage timer."""
     setup = _worker_setup(args)
     timer = StageTimer()
     cases = [_Case(args, "quiet", timer, patch_globals=True),
              _Case(args, "emission", timer, patch_globals=False)]
     for c in cases:
         c.preroll()
-    waited = _wait(args)
+    return setup, cases, _wait(args)
+
+
+def worker_interleaved(args) -> dict:
+    """Both cases in one process, their measured steps alternating (quiet, emission, quiet,
+    ...), so that slow drifts in the machine's load hit both alike: the fair way to compare
+    them on a shared machine. No memory figures (two simulations live at once)."""
+    setup, cases, waited = _both_cases(args)
     for _ in range(args.steps):
         for c in cases:
             c.measure_one()
@@ -541,13 +547,7 @@ def worker_threads(args) -> dict:
     numba thread and on `--threads` threads (`numba.set_num_threads` between steps)."""
     import numba
 
-    setup = _worker_setup(args)
-    timer = StageTimer()
-    cases = [_Case(args, "quiet", timer, patch_globals=True),
-             _Case(args, "emission", timer, patch_globals=False)]
-    for c in cases:
-        c.preroll()
-    waited = _wait(args)
+    setup, cases, waited = _both_cases(args)
     counts = sorted({1, args.threads})
     steps = {(c.case, t): [] for c in cases for t in counts}
     for _ in range(args.steps):

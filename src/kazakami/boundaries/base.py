@@ -81,8 +81,8 @@ class StepContext:
 
     @property
     def near(self) -> np.ndarray:
-        """Rows of [0, n_start) within `reach` of a face or outside the box: the only rows a
-        boundary rule needs to look at (a thin shell instead of the whole domain)."""
+        """Rows of [0, n_start) within `reach` of a face or outside the box: the thin shell in
+        which the inflow rules look for candidates (instead of the whole domain)."""
         if self._near is None:
             self._near = near_faces(self.particles.position[: self.n_start], self.box, self.reach)
         return self._near
