@@ -8,6 +8,7 @@ settle down by that much). The numba kernels are compiled first on a tiny box (r
 
     python benchmarks/settle_time.py                  # fig9a, a temporary cache folder
     python benchmarks/settle_time.py --scene demo --json out.json
+    python benchmarks/settle_time.py --packing fcc     # start from the FCC crystal
     python benchmarks/settle_time.py --wait-idle 300  # wait for a quiet machine first
 
 `OMP_WAIT_POLICY=PASSIVE` is set unless the environment already sets it: with numba's OpenMP
@@ -64,6 +65,8 @@ def wait_idle(limit_s: float) -> float:
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", default="fig9a", help="scene file or built-in name (fig9a)")
+    ap.add_argument("--packing", choices=("disordered", "fcc"), default=None,
+                    help="the settle's start (air.packing; default: the scene's)")
     ap.add_argument("--cache-dir", default=None, help="cache folder (default: a temporary one)")
     ap.add_argument("--wait-idle", type=float, default=0.0, metavar="S",
                     help="wait up to S seconds for a quiet machine before measuring")
@@ -78,10 +81,11 @@ def main(argv=None):
     from kazakami.scene import load_scene, validate_scene
     from kazakami.settle import settle_atmosphere
 
-    scene = load_scene(args.scene)
+    scene = load_scene(args.scene, overrides=[f'air.packing="{args.packing}"'] if args.packing
+                       else None)
     lattice = lattice_for(scene)
     n_air, n_wall = lattice.counts()
-    print(f"scene {args.scene}: size {tuple(round(v, 3) for v in lattice.size)}, cells "
+    print(f"scene {args.scene} (packing {scene.air.packing}): size {tuple(round(v, 3) for v in lattice.size)}, cells "
           f"{lattice.cells}, walls {', '.join(lattice.walls) or 'none'}; lattice {n_air:,} air + "
           f"{n_wall:,} wall")
 
@@ -115,6 +119,7 @@ def main(argv=None):
 
     out = {
         "scene": args.scene,
+        "packing": scene.air.packing,
         "lattice_air": n_air,
         "wall": n_wall,
         "settled_air": int(len(cold.air_position)),

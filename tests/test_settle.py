@@ -17,6 +17,7 @@ from kazakami.scene import validate_scene
 from kazakami.settle import (
     Relaxer, _inputs, open_faces, pair_pass_accelerations, settle_atmosphere,
 )
+from kazakami.settle.packing import FCC_DENSITY, fcc_cell, fcc_positions, start_positions
 from kazakami.settle import cache as settle_cache
 
 S = 0.2764235435025467  # lattice spacing with the paper's values (2 r_air c_dis)
@@ -239,6 +240,69 @@ def test_raw_lattice_melts():
     air = air + np.random.default_rng(1).uniform(-1, 1, air.shape) * 1e-9 * S
     lost, vmax = run_quiet_box(air, walls, lattice)
     assert vmax > 0.1 or lost >= 0.01 * len(air)
+
+
+# -- the FCC start (air.packing = "fcc") -------------------------------------------------------
+def test_fcc_start_is_a_face_centred_cubic_crystal_on_the_faces():
+    lattice = lattice_for(small_scene())
+    x = fcc_positions(lattice)
+    box = np.array(lattice.size)
+    a = fcc_cell(S)
+    assert len(x) / np.prod(box) * S ** 3 == pytest.approx(FCC_DENSITY, rel=0.25)
+    # a layer on every open face, none on the wall floor (y-), which holds the wall particles
+    for axis in (0, 1, 2):
+        assert np.isclose(x[:, axis].max(), box[axis])
+    assert np.isclose(x[:, 0].min(), 0.0) and np.isclose(x[:, 2].min(), 0.0)
+    assert x[:, 1].min() > 0.4 * a
+    # twelve nearest neighbours at a / sqrt(2) (stretched by at most a quarter layer per axis)
+    d = np.linalg.norm(x[:, None, :] - x[None, :, :], axis=2)
+    np.fill_diagonal(d, np.inf)
+    inner = np.all((x > 0.6 * a) & (x < box - 0.6 * a), axis=1)
+    assert inner.sum() > 20
+    near = d[inner] < 0.85 * a
+    assert np.all(near.sum(axis=1) == 12)
+    assert np.allclose(d[inner][near], a / np.sqrt(2), rtol=0.1)
+
+
+def test_fcc_crystal_is_an_equilibrium_away_from_the_faces():
+    """A perfect (uniformly stretched) Bravais crystal: every interior site is a centre of
+    symmetry. Unlike the §4 lattice it is also stable; the quiet box below shows that."""
+    lattice = lattice_for(small_scene())
+    x, (_, walls) = fcc_positions(lattice), lattice.positions()
+    box = np.array(lattice.size)
+    acc = pair_pass_accelerations(x, walls, lattice.r_air, 0.025, 288.0, box,
+                                  open_faces(lattice), 0.8, 15.0, "linear")  # in input order
+    acc = np.linalg.norm(acc, axis=1)
+    a = fcc_cell(S)
+    inner = np.all((x > 1.1 * a) & (x < box - 1.1 * a), axis=1)
+    assert inner.sum() > 10
+    assert acc[inner].max() < 1e-9 and acc.max() > 10.0  # the faces are not in balance
+
+
+@pytest.fixture(scope="module")
+def settled_fcc():
+    scene = small_scene(packing="fcc")
+    lattice = lattice_for(scene)
+    return scene, lattice, settle_atmosphere(scene, lattice, cache_dir=False)
+
+
+def test_fcc_settle_is_balanced_quiet_and_cheap(settled_fcc, settled):
+    scene, lattice, res = settled_fcc
+    acc = fresh_pair_pass_acc(res.air_position, res.wall_position, lattice)
+    assert np.linalg.norm(acc, axis=1).max() < scene.air.settle_tolerance
+    lost, vmax = run_quiet_box(res.air_position, res.wall_position, lattice)
+    assert lost < 0.01 * len(res.air_position) and vmax < 0.1
+    # from the lattice it melts first: measured 201 against 876 here, 258 against 10,768 for
+    # the Fig. 9 (a) domain (benchmarks/settle_time.py)
+    assert res.iterations < settled[2].iterations / 3
+    assert res.removed == lattice.counts()[0] - len(res.air_position) > 0
+
+
+def test_packing_is_part_of_the_cache_key():
+    lattice = lattice_for(small_scene())
+    assert _inputs(small_scene(), lattice) != _inputs(small_scene(packing="fcc"), lattice)
+    with pytest.raises(ValueError, match="air.packing"):
+        start_positions("hcp", lattice)
 
 
 # -- the cache ---------------------------------------------------------------------------------

@@ -160,6 +160,7 @@ def cmd_demo(args) -> int:
 
 
 def cmd_experiment(args) -> int:
+    from .analysis.errors import AnalysisError
     from .experiment import ExperimentError, plan_for, run_experiment
     from .experiment.execute import ExperimentInterrupted
     from .experiment.report import write_experiment_report
@@ -188,6 +189,8 @@ def cmd_experiment(args) -> int:
         print(f"kazakami: experiment stopped ({exc}); run the same command to continue",
               file=sys.stderr)
         return INTERRUPTED
+    except AnalysisError as exc:  # the runs are ours: a report that cannot be made is a failure
+        return _error(f"experiment report: {exc}", FAILURE)
     print(f"report: {report}")
     return 0
 

@@ -96,3 +96,16 @@ def test_fig8_in_parallel_jobs_with_sheets(tmp_path):
     assert (out / "report" / "sheet.png").stat().st_size > 0
     for name in plan_for("fig8").runs:
         assert json.loads((out / "runs" / name / "summary.json").read_text())["frames"] == 6
+
+
+def test_a_report_that_cannot_be_made_is_a_failure_not_a_traceback(fig9, monkeypatch, capsys):
+    from kazakami.analysis.errors import AnalysisError
+    from kazakami.experiment import report
+
+    def broken(*args, **kwargs):
+        raise AnalysisError("run 'fig9a-inflow': frames have different fps")
+
+    monkeypatch.setattr(report, "write_experiment_report", broken)
+    out, _ = fig9
+    assert main(["experiment", "fig9", "-o", str(out), "--no-sheets", *COARSE]) == 1
+    assert "experiment report: run 'fig9a-inflow'" in capsys.readouterr().err

@@ -76,7 +76,9 @@ class Air(_Table):
     temperature: Positive = 288.0  # T_a
     spacing_factor: Annotated[float, Field(gt=0, lt=1)] = 0.8  # c_dis: spacing 2 r_air c_dis
     velocity: Vec3 = (0.0, 0.0, 0.0)  # initial wind, applied after the settle
-    settle: Literal["fire", "none"] = "fire"  # [choice] quiet disordered packing first (§4)
+    settle: Literal["fire", "none"] = "fire"  # [choice] quiet packing first (§4)
+    packing: Literal["disordered", "fcc"] = "disordered"  # the settle's start: the melting §4
+    #                                    lattice, or a stable crystal (kazakami.settle.packing)
     settle_tolerance: Positive = 0.01  # stop FIRE below this largest acceleration
     perturbation: NonNegative = 1e-3  # seeded displacement before the settle, in spacings
 

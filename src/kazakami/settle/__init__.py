@@ -1,8 +1,9 @@
 """The atmosphere settle (SPEC §4 [choice, settle]): a quiet, disordered packing before t = 0.
 
 The §4 lattice is not a minimum of the model's energy: its planes slide, and a perturbation of
-1e-9 melts it within about 0.7 s. `settle_atmosphere` therefore displaces the lattice by a small
-seeded random amount (`air.perturbation` spacings, uniform in a cube, walls untouched) and
+1e-9 melts it within about 0.7 s. `settle_atmosphere` therefore takes the start packing
+(`air.packing`, `kazakami.settle.packing`: the lattice, or a stable FCC crystal), displaces it by a
+small seeded random amount (`air.perturbation` spacings, uniform in a cube, walls untouched) and
 minimises the energy of the air among the fixed wall particles with FIRE
 (`kazakami.settle.engine`) until the largest acceleration of the air is below
 `air.settle_tolerance`, with outflow active on every open face (`d_b < -r` deletes a particle;
@@ -13,8 +14,8 @@ recomputed with the pair pass itself (`kazakami.physics.pair_pass`).
 
 Results are cached by their inputs (`kazakami.settle.cache`), so a domain is settled once.
 
-What a settle costs (measured, 2 shared cores; `benchmarks/settle_time.py`): FIRE needs
-thousands of force evaluations, and more for larger domains (about 2,400 for a 21 x 13 x 21
+What a settle from the lattice costs (measured, 2 shared cores; `benchmarks/settle_time.py`):
+FIRE needs thousands of force evaluations, and more for larger domains (about 2,400 for a 21 x 13 x 21
 lattice box, 4,200 for the `demo` scene's 40,000 air, 10,800 for Fig. 9 (a)): the melted
 packing creeps and flows out through the open faces for a long time before it locks, with the
 largest acceleration at 10-70 for most of the run. So the minimiser runs on its own
@@ -23,7 +24,11 @@ the result is cached. Faster starts were tried and not kept: a tiled, pre-settle
 block (no fewer whole-domain evaluations in small boxes; relaxing the cut faces with the
 interior frozen leaves the frozen boundary out of balance, and the final whole-domain FIRE then
 took from 300 to 4,200 evaluations at random), L-BFGS, regional or per-particle FIRE restarts,
-extra friction, and other FIRE constants.
+extra friction, and other FIRE constants. Tried in a third session, also not kept: a block
+tiled at the settled density (0.9) and cropped so that the faces need no mean strain, which
+took 7,013 and 10,910 evaluations for Fig. 9 (a) in two runs (10,768 from the lattice), and an
+active set (moving only the rows not yet in balance between evaluations of everyone), which
+took 19,807 steps there. From the FCC crystal, Fig. 9 (a) takes 258 evaluations (17.5 s).
 """
 
 from __future__ import annotations
@@ -42,6 +47,7 @@ from ..physics.terms import WEIGHTS
 from ..scene.schema import FACE_NAMES, Scene
 from . import cache as _cache
 from .engine import FireParams, Relaxer, RelaxResult
+from .packing import start_positions
 
 __all__ = ["SettleResult", "settle_atmosphere", "pair_pass_accelerations", "open_faces",
            "default_cache_dir", "FireParams", "Relaxer", "RelaxResult"]
@@ -58,10 +64,11 @@ default_cache_dir = _cache.default_cache_dir
 class SettleResult:
     """A settled atmosphere for one domain."""
 
-    air_position: np.ndarray  # (N, 3) float64, settled air (in lattice order of the survivors)
+    air_position: np.ndarray  # (N, 3) float64, settled air (in start order of the survivors)
     wall_position: np.ndarray  # (W, 3) float64, the wall particles (unchanged lattice layer)
     iterations: int  # force evaluations of the minimiser (0 for settle = "none")
-    removed: int  # lattice air count minus settled count (left through open faces)
+    removed: int  # lattice air count minus settled count (the crystal is less dense; some
+    #               air may leave through open faces)
     max_acceleration: float  # final largest |a| of the air, from the pair pass
     seconds: float  # wall time of this call (a cache hit only loads)
     cached: bool  # loaded from the cache
@@ -118,7 +125,7 @@ def _inputs(scene: Scene, lattice: Lattice) -> dict:
         "tolerance": float(a.settle_tolerance),
         "perturbation": float(a.perturbation),
         "seed": int(scene.scene.seed),
-    }
+    } | ({} if a.packing == "disordered" else {"packing": a.packing})  # older caches stay valid
 
 
 def settle_atmosphere(scene: Scene, lattice: Lattice | None = None, rng=None, *, cache_dir=None,
@@ -165,12 +172,13 @@ def settle_atmosphere(scene: Scene, lattice: Lattice | None = None, rng=None, *,
                                 cache_path=str(path))
 
     gen = np.random.default_rng(np.random.SeedSequence([int(scene.scene.seed), SEED_STREAM]))
-    x = air0 + gen.uniform(-1.0, 1.0, air0.shape) * (a.perturbation * lattice.spacing)
+    x = start_positions(a.packing, lattice)
+    x = x + gen.uniform(-1.0, 1.0, x.shape) * (a.perturbation * lattice.spacing)
     relaxer = Relaxer(r, a.mass, a.spacing_factor, m.c_int, m.weight, box, of, fixed=walls,
                       params=params)
     tol = float(a.settle_tolerance)
-    bar = _progress_bar(progress, len(air0))
-    ids = np.arange(len(air0))
+    bar = _progress_bar(progress, len(x))
+    ids = np.arange(len(x))
     iterations = 0
     try:
         for _ in range(4):  # the pair pass has the last word; the kernels agree to round-off
