@@ -85,9 +85,9 @@ def main(argv=None):
                        else None)
     lattice = lattice_for(scene)
     n_air, n_wall = lattice.counts()
-    print(f"scene {args.scene} (packing {scene.air.packing}): size {tuple(round(v, 3) for v in lattice.size)}, cells "
-          f"{lattice.cells}, walls {', '.join(lattice.walls) or 'none'}; lattice {n_air:,} air + "
-          f"{n_wall:,} wall")
+    print(f"scene {args.scene} (packing {scene.air.packing}): size "
+          f"{tuple(round(v, 3) for v in lattice.size)}, cells {lattice.cells}, walls "
+          f"{', '.join(lattice.walls) or 'none'}; lattice {n_air:,} air + {n_wall:,} wall")
 
     t = time.perf_counter()
     s = lattice.spacing

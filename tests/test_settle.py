@@ -254,7 +254,7 @@ def test_fcc_start_is_a_face_centred_cubic_crystal_on_the_faces():
         assert np.isclose(x[:, axis].max(), box[axis])
     assert np.isclose(x[:, 0].min(), 0.0) and np.isclose(x[:, 2].min(), 0.0)
     assert x[:, 1].min() > 0.4 * a
-    # twelve nearest neighbours at a / sqrt(2) (stretched by at most a quarter layer per axis)
+    # twelve nearest neighbours at a / sqrt(2) (each axis stretched by under half a layer)
     d = np.linalg.norm(x[:, None, :] - x[None, :, :], axis=2)
     np.fill_diagonal(d, np.inf)
     inner = np.all((x > 0.6 * a) & (x < box - 0.6 * a), axis=1)

@@ -1,4 +1,4 @@
-"""The atmosphere settle (SPEC §4 [choice, settle]): a quiet, disordered packing before t = 0.
+"""The atmosphere settle (SPEC §4 [choice, settle]): a quiet packing before t = 0.
 
 The §4 lattice is not a minimum of the model's energy: its planes slide, and a perturbation of
 1e-9 melts it within about 0.7 s. `settle_atmosphere` therefore takes the start packing
@@ -15,10 +15,10 @@ recomputed with the pair pass itself (`kazakami.physics.pair_pass`).
 Results are cached by their inputs (`kazakami.settle.cache`), so a domain is settled once.
 
 What a settle from the lattice costs (measured, 2 shared cores; `benchmarks/settle_time.py`):
-FIRE needs thousands of force evaluations, and more for larger domains (about 2,400 for a 21 x 13 x 21
-lattice box, 4,200 for the `demo` scene's 40,000 air, 10,800 for Fig. 9 (a)): the melted
-packing creeps and flows out through the open faces for a long time before it locks, with the
-largest acceleration at 10-70 for most of the run. So the minimiser runs on its own
+FIRE needs thousands of force evaluations, and more for larger domains (about 2,400 for a
+21 x 13 x 21 lattice box, 4,200 for the `demo` scene's 40,000 air, 10,800 for Fig. 9 (a)):
+the melted packing creeps and flows out through the open faces for a long time before it locks,
+with the largest acceleration at 10-70 for most of the run. So the minimiser runs on its own
 neighbour-list kernel, several times faster per evaluation than the general pair pass, and
 the result is cached. Faster starts were tried and not kept: a tiled, pre-settled periodic
 block (no fewer whole-domain evaluations in small boxes; relaxing the cut faces with the

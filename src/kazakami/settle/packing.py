@@ -5,15 +5,15 @@ disordered packing during the minimisation.
 
 `"fcc"`: the even sites of a simple cubic grid of half the FCC cell, which is a
 face-centred cubic crystal, at `FCC_DENSITY` of the §4 lattice's number density. Each axis is
-stretched slightly (by at most a quarter of a layer over the domain) so that a layer lies on
+stretched slightly (its length changes by at most half a layer spacing) so that a layer lies on
 both faces, as the §4 lattice's does; sites on wall planes are left to the wall particles.
 
 Why a crystal: the §4 simple cubic lattice is unstable (its planes slide), so FIRE from it first
 melts the whole domain and then squeezes a tenth of the air out through the open faces, and
 the disordered packing that results keeps rearranging locally for thousands of steps before it
 locks (10,768 force evaluations for Fig. 9 (a)). A close-packed crystal of soft repulsive
-spheres is a stable minimum: only its faces relax. Measured on the Fig. 9 (a) domain at
-resolution 0.4: 293 evaluations from this crystal against 6,393 from the lattice.
+spheres is a stable minimum: only its faces relax. Measured (`benchmarks/settle_time.py
+--packing fcc`): 258 evaluations for Fig. 9 (a), 16-18 s on 2 cores.
 
 Why 0.88: a crystal face carries its pressure on `2 / a^2` particles per area, each held by the
 open-face support with at most `c_int (1 - c_dis)`. At 0.9 of the lattice density the load per
