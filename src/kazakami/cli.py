@@ -74,7 +74,8 @@ def cmd_run(args) -> int:
 def _print_settle(sim) -> None:
     s = sim.settle
     if s.method == "fire":
-        print(f"settle: {s.iterations} force evaluations, {s.removed} air removed, max |a| "
+        print(f"settle ({sim.scene.air.packing} start): {s.iterations} force evaluations, "
+              f"{s.removed} air fewer than the lattice, max |a| "
               f"{s.max_acceleration:.2g}, {s.seconds:.1f} s{' (cached)' if s.cached else ''}",
               file=sys.stderr)
 
