@@ -21,16 +21,18 @@ face particle comes to 0.99 of that (estimated from the virial of the perfect cr
 no margin; at 0.88 it is 0.89.
 
 Why it is not the default: the rest of kazakami was tuned on the disordered atmosphere, and the
-upwind rule does not keep a steady wind through the crystal. In `tests/boundaries/
-test_crossflow.py`'s box (8 x 5 x 8, u = (2, 0, 0), 3 s) the core wind ended at -0.32 instead
-of 1.51, with 26 injections on the upstream face x- and 3,571 on x+. Why (measured in that
-box): the crystal's outer layers sit just inside the faces, so the first particle leaves through
-x+ only at t = 0.081 s, and until then the cap leaves the upwind rule no room; meanwhile the
-x- layers, no longer held by the support once the crystal moves off it, are pushed back by the
-crystal's pressure, and their median inward speed falls below `v_min` by t = 0.047 s (0.12 at
-0.087 s), so they are never candidates again. From the disordered packing, which has particles
-out to `d_b = -r`, the first outflow and the first x- inflow both come in the first step
-(t = 0.006 s). The crystal itself is as quiet as the disordered packing (`tests/test_settle.py`).
+upwind rule does not keep a steady wind through the crystal. In the box of
+`tests/boundaries/test_crossflow.py` (8 x 5 x 8, u = (2, 0, 0), 3 s) the core wind ended at
+-0.32 instead of 1.51, with 26 injections on the upstream face x- and 3,571 on x+
+(`python benchmarks/wind_start.py --packing fcc --duration 3`). Why, measured in that box:
+- the crystal's outer layers sit just inside the faces, so the first particle leaves through x+
+  only at t = 0.081 s, and until then the cap leaves the upwind rule no room;
+- meanwhile the x- layers, no longer held by the support once the crystal moves off it, are
+  pushed back by the crystal's pressure: their median inward speed is 1.39 at t = 0.040 s and
+  0.16 at 0.081 s, below `v_min`, so they are never candidates again;
+- from the disordered packing, which has particles out to `d_b = -r`, the first outflow and the
+  first x- inflow both come in the first step (t = 0.006 s).
+The crystal itself is as quiet as the disordered packing (`tests/test_settle.py`).
 """
 
 from __future__ import annotations

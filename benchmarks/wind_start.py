@@ -1,0 +1,70 @@
+"""How a steady wind starts under upwind inflow, per settle start packing (a measurement).
+
+The box of `tests/boundaries/test_crossflow.py` (8 x 5 x 8, wall floor, upwind inflow on every
+other face, air started at u = (2, 0, 0)): prints, for each `[air] packing`, the median inward
+speed of the air within 3 r of the upstream face x- over the first steps, the time of the first
+outflow and of the first injection on x-, and after `--duration` the core wind and the
+injections per face. Used to find why the FCC start loses the wind (`kazakami/settle/packing.py`).
+
+    python benchmarks/wind_start.py                      # both packings, 0.2 s
+    python benchmarks/wind_start.py --packing fcc --duration 3
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+OPEN = ("x-", "x+", "y+", "z-", "z+")
+
+
+def measure(packing: str, duration: float) -> None:
+    from kazakami.scene import validate_scene
+    from kazakami.simulation import Simulation
+
+    scene = validate_scene({
+        "domain": {"size": [8.0, 5.0, 8.0]},
+        "air": {"velocity": [2.0, 0.0, 0.0], "packing": packing},
+        "boundary": {"y-": "wall", **dict.fromkeys(OPEN, {"type": "outflow", "inflow": "upwind"})},
+        "scene": {"duration": duration},
+    })
+    sim = Simulation(scene)
+    first_out = first_in = None
+    inflow = np.zeros(6, np.int64)
+    step = 0
+    while sim.time < duration - 1e-9:
+        rec = sim.step()
+        step += 1
+        inflow += rec.events.inflow
+        if first_out is None and rec.events.outflow.sum() > 0:
+            first_out = sim.time
+        if first_in is None and rec.events.inflow[0] > 0:
+            first_in = sim.time
+        if step in (1, 3, 6, 12, 20):
+            p = sim.particles
+            air = (p.kind[: p.n] == 0) & ~p.pending[: p.n]
+            near = air & (p.position[: p.n, 0] < 3.0 * sim.r_air)
+            print(f"{packing:>10}  t {sim.time:.3f}  x- inward speed, median "
+                  f"{np.median(p.velocity[: p.n][near, 0]):.2f}")
+    p = sim.particles
+    core = (p.kind != 2) & np.all((p.position > 1.0) & (p.position < sim.box - 1.0), axis=1)
+    out = "none" if first_out is None else f"{first_out:.3f}"
+    inn = "none" if first_in is None else f"{first_in:.3f}"
+    print(f"{packing:>10}  first outflow at t {out}, first x- injection at t {inn}; at t "
+          f"{sim.time:.2f}: core wind {p.velocity[core, 0].mean():.2f}, injections per face "
+          f"(x-, x+, y-, y+, z-, z+) {inflow.tolist()}")
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--packing", choices=("disordered", "fcc"), action="append",
+                    help="the settle's start (repeatable; default both)")
+    ap.add_argument("--duration", type=float, default=0.2, help="simulated seconds (0.2)")
+    args = ap.parse_args(argv)
+    for packing in args.packing or ["disordered", "fcc"]:
+        measure(packing, args.duration)
+
+
+if __name__ == "__main__":
+    main()
