@@ -24,7 +24,7 @@ the result is cached. Faster starts were tried and not kept: a tiled, pre-settle
 block (no fewer whole-domain evaluations in small boxes; relaxing the cut faces with the
 interior frozen leaves the frozen boundary out of balance, and the final whole-domain FIRE then
 took from 300 to 4,200 evaluations at random), L-BFGS, regional or per-particle FIRE restarts,
-extra friction, and other FIRE constants. Tried in a third session, also not kept: a block
+extra friction, and other FIRE constants. Also tried and not kept: a block
 tiled at the settled density (0.9) and cropped so that the faces need no mean strain, which
 took 7,013 and 10,910 evaluations for Fig. 9 (a) in two runs (10,768 from the lattice), and an
 active set (moving only the rows not yet in balance between evaluations of everyone), which
