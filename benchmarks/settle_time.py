@@ -8,7 +8,7 @@ settle down by that much). The numba kernels are compiled first on a tiny box (r
 
     python benchmarks/settle_time.py                  # fig9a, a temporary cache folder
     python benchmarks/settle_time.py --scene demo --json out.json
-    python benchmarks/settle_time.py --packing fcc     # start from the FCC crystal
+    python benchmarks/settle_time.py --packing disordered  # start from the §4 lattice (21 min)
     python benchmarks/settle_time.py --wait-idle 300  # wait for a quiet machine first
 
 `OMP_WAIT_POLICY=PASSIVE` is set unless the environment already sets it: with numba's OpenMP
@@ -82,7 +82,7 @@ def main(argv=None):
     from kazakami.settle import settle_atmosphere
 
     scene = load_scene(args.scene, overrides=[f'air.packing="{args.packing}"'] if args.packing
-                       else None)
+                       else ())
     lattice = lattice_for(scene)
     n_air, n_wall = lattice.counts()
     print(f"scene {args.scene} (packing {scene.air.packing}): size "

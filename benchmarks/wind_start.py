@@ -3,11 +3,12 @@
 The box of `tests/boundaries/test_crossflow.py` (8 x 5 x 8, wall floor, upwind inflow on every
 other face, air started at u = (2, 0, 0)): prints, for each `[air] packing`, the median inward
 speed of the air within 3 r of the upstream face x- over the first steps, the time of the first
-outflow and of the first injection on x-, and after `--duration` the core wind and the
-injections per face. Used to find why the FCC start loses the wind (`kazakami/settle/packing.py`).
+outflow and of the first injection on x-, and after `--duration` the core wind, the air count
+against `N_air_init` and the injections per face. Used to find why the FCC start lost the wind
+under the paper's cap and what cap it needs (`kazakami/settle/packing.py`, docs/upwind.md).
 
     python benchmarks/wind_start.py                      # both packings, 0.2 s
-    python benchmarks/wind_start.py --packing fcc --duration 3
+    python benchmarks/wind_start.py --packing fcc --duration 3 --cap 1.0
 """
 
 from __future__ import annotations
@@ -19,14 +20,15 @@ import numpy as np
 OPEN = ("x-", "x+", "y+", "z-", "z+")
 
 
-def measure(packing: str, duration: float) -> None:
+def measure(packing: str, duration: float, cap: float | None) -> None:
     from kazakami.scene import validate_scene
     from kazakami.simulation import Simulation
 
     scene = validate_scene({
         "domain": {"size": [8.0, 5.0, 8.0]},
         "air": {"velocity": [2.0, 0.0, 0.0], "packing": packing},
-        "boundary": {"y-": "wall", **dict.fromkeys(OPEN, {"type": "outflow", "inflow": "upwind"})},
+        "boundary": {"y-": "wall", **dict.fromkeys(OPEN, {"type": "outflow", "inflow": "upwind"}),
+                     "upwind": {"cap": cap}},
         "scene": {"duration": duration},
     })
     sim = Simulation(scene)
@@ -52,7 +54,9 @@ def measure(packing: str, duration: float) -> None:
     out = "none" if first_out is None else f"{first_out:.3f}"
     inn = "none" if first_in is None else f"{first_in:.3f}"
     print(f"{packing:>10}  first outflow at t {out}, first x- injection at t {inn}; at t "
-          f"{sim.time:.2f}: core wind {p.velocity[core, 0].mean():.2f}, injections per face "
+          f"{sim.time:.2f}: core wind {p.velocity[core, 0].mean():.2f}, air + pending "
+          f"{p.count(0) / sim.n_air_init:.3f} N_air_init "
+          f"(cap {scene.boundary.upwind.cap_factor}), injections per face "
           f"(x-, x+, y-, y+, z-, z+) {inflow.tolist()}")
 
 
@@ -61,9 +65,11 @@ def main(argv=None) -> None:
     ap.add_argument("--packing", choices=("disordered", "fcc"), action="append",
                     help="the settle's start (repeatable; default both)")
     ap.add_argument("--duration", type=float, default=0.2, help="simulated seconds (0.2)")
+    ap.add_argument("--cap", type=float, default=None,
+                    help="[boundary.upwind] cap in units of N_air_init (default: the variant's)")
     args = ap.parse_args(argv)
     for packing in args.packing or ["disordered", "fcc"]:
-        measure(packing, args.duration)
+        measure(packing, args.duration, args.cap)
 
 
 if __name__ == "__main__":

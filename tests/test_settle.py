@@ -171,7 +171,7 @@ def test_settled_air_stays_in_the_box(settled):
 
 
 def test_settle_removes_a_few_percent(settled):
-    """The disordered packing is less dense than the lattice: some air leaves (SPEC §4)."""
+    """The settled packing is less dense than the lattice: some air leaves (SPEC §4)."""
     _, lattice, res = settled
     n_lattice = lattice.counts()[0]
     assert res.lattice_air == n_lattice
@@ -242,7 +242,7 @@ def test_raw_lattice_melts():
     assert vmax > 0.1 or lost >= 0.01 * len(air)
 
 
-# -- the FCC start (air.packing = "fcc") -------------------------------------------------------
+# -- the FCC start (air.packing = "fcc", the default) ---------------------------------------------
 def test_fcc_start_is_a_face_centred_cubic_crystal_on_the_faces():
     lattice = lattice_for(small_scene())
     x = fcc_positions(lattice)
@@ -280,27 +280,28 @@ def test_fcc_crystal_is_an_equilibrium_away_from_the_faces():
 
 
 @pytest.fixture(scope="module")
-def settled_fcc():
-    scene = small_scene(packing="fcc")
+def settled_from_lattice():
+    scene = small_scene(packing="disordered")
     lattice = lattice_for(scene)
     return scene, lattice, settle_atmosphere(scene, lattice, cache_dir=False)
 
 
-def test_fcc_settle_is_balanced_quiet_and_cheap(settled_fcc, settled):
-    scene, lattice, res = settled_fcc
+def test_settle_from_the_lattice_is_balanced_quiet_and_dearer(settled_from_lattice, settled):
+    """`packing = "disordered"`: the §4 lattice melts first, then locks (SPEC §4)."""
+    scene, lattice, res = settled_from_lattice
     acc = fresh_pair_pass_acc(res.air_position, res.wall_position, lattice)
     assert np.linalg.norm(acc, axis=1).max() < scene.air.settle_tolerance
     lost, vmax = run_quiet_box(res.air_position, res.wall_position, lattice)
     assert lost < 0.01 * len(res.air_position) and vmax < 0.1
-    # from the lattice it melts first: measured 201 against 876 here, 258 against 10,768 for
-    # the Fig. 9 (a) domain (benchmarks/settle_time.py)
-    assert res.iterations < settled[2].iterations / 3
+    # measured 201 (crystal) against 876 here, 258 against 10,768 for the Fig. 9 (a) domain
+    # (benchmarks/settle_time.py)
+    assert settled[2].iterations < res.iterations / 3
     assert res.removed == lattice.counts()[0] - len(res.air_position) > 0
 
 
 def test_packing_is_part_of_the_cache_key():
     lattice = lattice_for(small_scene())
-    assert _inputs(small_scene(), lattice) != _inputs(small_scene(packing="fcc"), lattice)
+    assert _inputs(small_scene(), lattice) != _inputs(small_scene(packing="disordered"), lattice)
     with pytest.raises(ValueError, match="air.packing"):
         start_positions("hcp", lattice)
 

@@ -1,8 +1,9 @@
 """A steady wind through a box with upwind inflow (issue: crossflow), against plain outflow.
 
 Box 8 x 5 x 8 with a wall floor, every other face open, settled atmosphere, air started at
-`u = (2, 0, 0)`, no explosion, 3 s. See docs/upwind.md for the measured figures (the default
-keeps 76% of the wind at 3 s; before its exclusion and density changes it kept 56-67%)."""
+`u = (2, 0, 0)`, no explosion, 3 s. See docs/upwind.md for the measured figures (the default,
+a settled crystal with the smoothed rule's cap 1.05, keeps 75-84% of the wind at 3 s over three
+seeds; with the paper's cap the crystal's wind turns round)."""
 
 import numpy as np
 import pytest
@@ -14,11 +15,11 @@ from kazakami.simulation import Simulation
 OPEN = ("x-", "x+", "y+", "z-", "z+")
 
 
-def _wind(face_rule, duration):
+def _wind(face_rule, duration, upwind=None):
     scene = validate_scene({
         "domain": {"size": [8.0, 5.0, 8.0]},
         "air": {"velocity": [2.0, 0.0, 0.0]},
-        "boundary": {"y-": "wall", **dict.fromkeys(OPEN, face_rule)},
+        "boundary": {"y-": "wall", **dict.fromkeys(OPEN, face_rule), "upwind": upwind or {}},
         "scene": {"duration": duration},
     })
     sim = Simulation(scene)
@@ -37,9 +38,16 @@ def _wind(face_rule, duration):
 @pytest.mark.slow
 def test_upwind_keeps_a_steady_wind_and_plain_outflow_loses_it():
     n0, counts, ux, inflow = _wind({"type": "outflow", "inflow": "upwind"}, 3.0)
-    assert np.abs(counts / n0 - 1.0).max() < 0.05  # the count holds within 5%
-    assert ux >= 0.7 * 2.0  # measured 1.51 (docs/upwind.md)
+    cap = int(1.05 * n0)  # the smoothed rule's cap
+    assert counts.max() <= cap and counts.min() > 0.95 * n0  # the count holds
+    assert ux >= 0.7 * 2.0  # measured 1.50 (docs/upwind.md)
     assert inflow[FACE_INDEX["x-"]] > inflow[[FACE_INDEX[f] for f in OPEN if f != "x-"]].max()
+
+    # the crystal atmosphere holds ~5% less air than a wind needs: with the paper's cap the
+    # upwind rule may only refill to its count, and the wind turns round (measured -0.61 at 1 s)
+    boundary = {"type": "outflow", "inflow": "upwind"}
+    _, _, ux_paper_cap, _ = _wind(boundary, 1.0, upwind={"cap": 1.0})
+    assert ux_paper_cap < 0.25 * 2.0
 
     n0, counts, ux_outflow, _ = _wind("outflow", 1.0)
     assert ux_outflow < 0.25 * 2.0  # without inflow the wind is gone within a second

@@ -78,6 +78,20 @@ def test_cap_stops_accepting():
     assert sorted(p.velocity[p.pending, 0]) == [4.0, 5.0]  # fastest first
 
 
+@pytest.mark.parametrize("variant, cap, expected", [("paper", None, 0), ("smoothed", None, 0),
+                                                     ("smoothed", 1.5, 2), ("paper", 1.25, 1)])
+def test_cap_is_a_multiple_of_the_initial_air(variant, cap, expected):
+    """`cap` N_air_init is the ceiling: 1 for the paper (§5.3), 1.05 for smoothed; here the
+    box is full (4 fluid, N_air_init = 4), so only a cap above 1.25 leaves room."""
+    s = scene({**UPWIND, "upwind": {"variant": variant, "cap": cap}})
+    assert s.boundary.upwind.cap_factor == (cap or {"paper": 1.0, "smoothed": 1.05}[variant])
+    p = particles([[0.1, y, 2.0] for y in (0.5, 1.5, 2.5, 3.5)], [[2.0 + y, 0, 0] for y in range(4)])
+    ctx, _ = context(s, p, n_air_init=4)
+    UpwindInflow([X_MINUS], s, None).apply(ctx)
+    assert p.pending.sum() == expected  # int(cap * 4) - 4
+    assert sorted(p.velocity[p.pending, 0]) == [5.0 - k for k in range(expected)][::-1]
+
+
 def test_paper_uses_own_velocity_smoothed_the_averaged_one():
     pos, vel, avg = [[0.1, 2.0, 2.0]], [[2.0, 0.0, 0.0]], np.array([[0.5, 0.0, 0.0]])
     for variant, expected in (("paper", 1), ("smoothed", 0)):  # averaged speed 0.5 < v_min
@@ -106,8 +120,10 @@ def test_trace_outside_the_face_rectangle_is_rejected():
     assert p.pending.sum() == 0
 
 
-def test_cap_holds_over_a_whole_run(tmp_path):
-    """Inflow never takes `n_air + n_flame + n_pending` above the initial air count (log.csv).
+@pytest.mark.parametrize("variant", ["paper", "smoothed"])
+def test_cap_holds_over_a_whole_run(tmp_path, variant):
+    """Inflow never takes `n_air + n_flame + n_pending` above `cap` times the initial air count
+    (log.csv; `cap` = 1 for the paper, 1.05 for smoothed).
 
     Emitted flames are fluid too and are not capped (an explosion adds them to a full box),
     so the count may exceed the cap only by flames, and never in a step with inflow."""
@@ -115,21 +131,25 @@ def test_cap_holds_over_a_whole_run(tmp_path):
 
     from kazakami.cli import main
     from kazakami.io.steplog import read_log
+    from kazakami.scene import load_scene
 
     out = tmp_path / "run"
     assert main(["run", "demo", "-q", "-o", str(out), "--duration", "1.0",
                  "--set", "air.settle=none", "--set", "domain.size=[5.0, 4.0, 5.0]",
                  "--set", "explosion[0].position=[2.5, 1.0, 2.5]",
-                 "--set", "explosion[0].count=800", "--set", "explosion[0].duration=0.5"]) == 0
+                 "--set", "explosion[0].count=800", "--set", "explosion[0].duration=0.5",
+                 "--set", f"boundary.upwind.variant='{variant}'"]) == 0
     log = read_log(out / "log.csv")
-    n_air_init = json.loads((out / "summary.json").read_text())["n_air_init"]
+    cap = load_scene(out / "scene.toml").boundary.upwind.cap_factor
+    assert cap == {"paper": 1.0, "smoothed": 1.05}[variant]
+    ceiling = int(cap * json.loads((out / "summary.json").read_text())["n_air_init"])
     total = np.array(log["n_air"]) + np.array(log["n_flame"]) + np.array(log["n_pending"])
     inflow = sum(np.array(log[f"inflow_{f}"]) for f in ("x-", "x+", "y+", "z-", "z+"))
     outflow = sum(np.array(log[f"outflow_{f}"]) for f in ("x-", "x+", "y+", "z-", "z+"))
     assert outflow.sum() > 100 and inflow.sum() > 100  # the explosion pushed air through
-    assert (total[inflow > 0] <= n_air_init).all()
+    assert (total[inflow > 0] <= ceiling).all()
     new_flames = np.diff(np.array(log["n_flame"]), prepend=0).clip(min=0)
-    previous = np.concatenate([[n_air_init], total[:-1]])
-    assert (total <= np.maximum(previous, n_air_init) + new_flames).all()
-    assert total[-1] <= n_air_init  # once the flames are out, the cap holds outright
+    previous = np.concatenate([[ceiling], total[:-1]])
+    assert (total <= np.maximum(previous, ceiling) + new_flames).all()
+    assert total[-1] <= ceiling  # once the flames are out, the cap holds outright
     assert log["n_flame"][-1] > 0

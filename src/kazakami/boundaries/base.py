@@ -88,9 +88,10 @@ class StepContext:
         return self._near
 
     # -- queries ----------------------------------------------------------------------------
-    def room(self) -> int:
-        """How many more fluid particles the cap `N_fluid + N_pending <= N_air_init` allows."""
-        return max(0, self.n_air_init - self.n_fluid)
+    def room(self, cap: float = 1.0) -> int:
+        """How many more fluid particles the cap `N_fluid + N_pending <= cap N_air_init`
+        allows (`cap` = 1 is the paper's §5.3)."""
+        return max(0, int(cap * self.n_air_init) - self.n_fluid)
 
     # -- changes ----------------------------------------------------------------------------
     def delete(self, rows: np.ndarray, face: int | None = None, count_outflow: bool = True) -> None:

@@ -12,7 +12,7 @@ just inside the face that moves inward stands for the stream behind it. So every
    `s = 2 r_i c_dis`. A `p` outside the face's rectangle is rejected **[choice]**.
 4. **Exclusion** (§5.3): `p` is rejected when a pending inflow particle (older, or made earlier
    this step) lies within `2 r_i c_dis` (times `[boundary.upwind] exclusion`: 1 for "paper").
-5. **Cap** (§5.3): stop once `N_fluid + N_pending` would exceed `N_air_init`.
+5. **Cap** (§5.3): stop once `N_fluid + N_pending` would exceed `N_air_init` (`cap` times it).
 6. The new particle is pending inflow air with `u = u_i`, `T = T_i`, `m = m_air`.
 
 Variants (`[boundary.upwind] variant`):
@@ -25,7 +25,9 @@ Variants (`[boundary.upwind] variant`):
   the median number density of the air at t = 0 (the settled atmosphere's, ~0.83, instead of
   the lattice's 1.2, which a settled gas never reaches, so the density test never bound), and
   (d) an exclusion radius of 0.95 `2 r c_dis`: one-by-one placement at a full spacing packs the
-  injected air ~25% thinner than the gas and starves the wind (docs/upwind.md).
+  injected air ~25% thinner than the gas and starves the wind, and (e) a cap of
+  `1.05 N_air_init`: a wind needs the box's count at the open-face support's limit, which the
+  default crystal atmosphere starts ~5% below (docs/upwind.md). `cap` is 1 for "paper".
 """
 
 from __future__ import annotations
@@ -71,7 +73,8 @@ class UpwindInflow(BoundaryRule):
         self.reach_factor = self.cfg.c_near + 3.0
 
     def apply(self, ctx: StepContext) -> None:
-        if ctx.room() <= 0:
+        room = ctx.room(self.cfg.cap_factor)
+        if room <= 0:
             return
         p, cfg = ctx.particles, self.cfg
         near = ctx.near  # candidates lie within c_near r of a face
@@ -110,7 +113,7 @@ class UpwindInflow(BoundaryRule):
         else:  # pending inflow particles only (§5.3)
             obstacles = np.concatenate([near[p.pending[near]], added])
         exclusion = 2.0 * r_src * c_dis * cfg.exclusion_factor
-        ok = accept(traced, exclusion, rows, p.position[obstacles], obstacles, ctx.room())
+        ok = accept(traced, exclusion, rows, p.position[obstacles], obstacles, room)
         for face in self.faces:
             sel = ok & (faces == face)
             if sel.any():

@@ -77,8 +77,8 @@ class Air(_Table):
     spacing_factor: Annotated[float, Field(gt=0, lt=1)] = 0.8  # c_dis: spacing 2 r_air c_dis
     velocity: Vec3 = (0.0, 0.0, 0.0)  # initial wind, applied after the settle
     settle: Literal["fire", "none"] = "fire"  # [choice] quiet packing first (§4)
-    packing: Literal["disordered", "fcc"] = "disordered"  # the settle's start: the melting §4
-    #                                    lattice, or a stable crystal (kazakami.settle.packing)
+    packing: Literal["fcc", "disordered"] = "fcc"  # the settle's start: a stable crystal, or
+    #                                    the melting §4 lattice (kazakami.settle.packing)
     settle_tolerance: Positive = 0.01  # stop FIRE below this largest acceleration
     perturbation: NonNegative = 1e-3  # seeded displacement before the settle, in spacings
 
@@ -153,6 +153,7 @@ SETTINGS = {
 
 
 SMOOTHED_EXCLUSION = 0.95  # measured: see docs/upwind.md
+SMOOTHED_CAP = 1.05  # measured: see docs/upwind.md
 
 
 class Upwind(_Table):
@@ -164,12 +165,20 @@ class Upwind(_Table):
     v_min: NonNegative = 1.0  # ... moving inward faster than v_min
     # exclusion radius in units of 2 r c_dis; default 1 for "paper", 0.95 for "smoothed"
     exclusion: Optional[Annotated[float, Field(gt=0, le=2)]] = None
+    # count ceiling in units of N_air_init; default 1 for "paper", 1.05 for "smoothed"
+    cap: Optional[Annotated[float, Field(ge=1, le=1.5)]] = None
 
     @property
     def exclusion_factor(self) -> float:
         if self.exclusion is not None:
             return self.exclusion
         return 1.0 if self.variant == "paper" else SMOOTHED_EXCLUSION
+
+    @property
+    def cap_factor(self) -> float:
+        if self.cap is not None:
+            return self.cap
+        return 1.0 if self.variant == "paper" else SMOOTHED_CAP
 
 
 class FixedInflow(_Table):
@@ -266,8 +275,11 @@ class Scene(_Table):
         faces = {}
         for name, rule in self.boundary.faces.items():
             faces[name] = rule.type if rule.inflow is None else {"type": rule.type, "inflow": rule.inflow}
+        upwind = self.boundary.upwind  # the variant's defaults, resolved
         d["boundary"] = {"setting": self.boundary.setting, **faces,
-                         "upwind": d["boundary"]["upwind"], "inflow": d["boundary"]["inflow"]}
+                         "upwind": d["boundary"]["upwind"] | {"exclusion": upwind.exclusion_factor,
+                                                              "cap": upwind.cap_factor},
+                         "inflow": d["boundary"]["inflow"]}
         if not d["explosion"]:
             del d["explosion"]
         return d

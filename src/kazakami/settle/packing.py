@@ -1,12 +1,12 @@
-"""Where the settle starts (`[air] packing`): the §4 lattice, or a face-centred cubic crystal.
+"""Where the settle starts (`[air] packing`): a face-centred cubic crystal, or the §4 lattice.
 
-`"disordered"` (default): the §4 lattice itself (SPEC §4 [choice, settle]), which melts into a
-disordered packing during the minimisation.
-
-`"fcc"`: the even sites of a simple cubic grid of half the FCC cell, which is a
+`"fcc"` (default): the even sites of a simple cubic grid of half the FCC cell, which is a
 face-centred cubic crystal, at `FCC_DENSITY` of the §4 lattice's number density. Each axis is
 stretched slightly (its length changes by at most half a layer spacing) so that a layer lies on
 both faces, as the §4 lattice's does; sites on wall planes are left to the wall particles.
+
+`"disordered"`: the §4 lattice itself (SPEC §4 [choice, settle]), which melts into a
+disordered packing during the minimisation.
 
 Why a crystal: the §4 simple cubic lattice is unstable (its planes slide), so FIRE from it first
 melts the whole domain and then squeezes a tenth of the air out through the open faces, and
@@ -20,19 +20,22 @@ open-face support with at most `c_int (1 - c_dis)`. At 0.9 of the lattice densit
 face particle comes to 0.99 of that (estimated from the virial of the perfect crystal), with
 no margin; at 0.88 it is 0.89.
 
-Why it is not the default: the rest of kazakami was tuned on the disordered atmosphere, and the
-upwind rule does not keep a steady wind through the crystal. In the box of
-`tests/boundaries/test_crossflow.py` (8 x 5 x 8, u = (2, 0, 0), 3 s) the core wind ended at
--0.32 instead of 1.51, with 26 injections on the upstream face x- and 3,571 on x+
-(`python benchmarks/wind_start.py --packing fcc --duration 3`). Why, measured in that box:
-- the crystal's outer layers sit just inside the faces, so the first particle leaves through x+
-  only at t = 0.081 s, and until then the cap leaves the upwind rule no room;
-- meanwhile the x- layers, no longer held by the support once the crystal moves off it, are
-  pushed back by the crystal's pressure: their median inward speed is 1.39 at t = 0.040 s and
-  0.16 at 0.081 s, below `v_min`, so they are never candidates again;
-- from the disordered packing, which has particles out to `d_b = -r`, the first outflow and the
-  first x- inflow both come in the first step (t = 0.006 s).
-The crystal itself is as quiet as the disordered packing (`tests/test_settle.py`).
+What a steady wind needs from it: the box's air count. The crystal holds less air than the
+disordered packing (14,256 against 14,953 in the crossflow box of
+`tests/boundaries/test_crossflow.py`; the disordered packing sits at the open-face support's
+limit, with particles out to `d_b = -r`), and a wind through the box needs the count at that
+limit: the gas is pressed against the downstream face until it leaks, so if the upwind rule may
+only refill to the crystal's count, the gas thins upstream and the wind dies. Measured in that
+box (8 x 5 x 8, u = (2, 0, 0), 3 s; `python benchmarks/wind_start.py`): with the paper's cap
+(`N_air_init`) the crystal's core wind ended at -0.32 (26 injections on the upstream face x-,
+3,571 on x+); the disordered packing's wind died too when its cap was lowered 2% or 4% below its
+own count (0.58 and 0.06). So the smoothed upwind variant's cap is `1.05 N_air_init`
+(`[boundary.upwind] cap`, docs/upwind.md): the crystal's count rises to it and the wind holds
+(core wind 1.50-1.68 at 3 s over three seeds). Denser crystals were no way out (16 x 8 x 16
+box): at 0.90 of the lattice the faces sit at the support's limit and the wind still died
+(0.53 at 3 s) under the paper's cap; at 0.91 and above the faces leak during the settle, which
+then took 1,190-2,600 evaluations and lost whole layers.
+The crystal is as quiet as the disordered packing (`tests/test_settle.py`).
 """
 
 from __future__ import annotations
