@@ -2,8 +2,8 @@
 
 Box 8 x 5 x 8 with a wall floor, every other face open, settled atmosphere, air started at
 `u = (2, 0, 0)`, no explosion, 3 s. See docs/upwind.md for the measured figures (the default,
-a settled crystal with the smoothed rule's cap 1.05, keeps 75-84% of the wind at 3 s over three
-seeds; with the paper's cap the crystal's wind turns round)."""
+a settled crystal under the smoothed rule, keeps 75-84% of the wind at 3 s over three seeds; with
+the paper's cap the crystal's wind turns round)."""
 
 import numpy as np
 import pytest
@@ -38,8 +38,9 @@ def _wind(face_rule, duration, upwind=None):
 @pytest.mark.slow
 def test_upwind_keeps_a_steady_wind_and_plain_outflow_loses_it():
     n0, counts, ux, inflow = _wind({"type": "outflow", "inflow": "upwind"}, 3.0)
-    cap = int(1.05 * n0)  # the smoothed rule's cap
-    assert counts.max() <= cap and counts.min() > 0.95 * n0  # the count holds
+    # the count holds, and by the rule's own density test and exclusion, below its cap of 1.1
+    # (measured at most 1.054 N_air_init)
+    assert counts.max() < 1.08 * n0 and counts.min() > 0.95 * n0
     assert ux >= 0.7 * 2.0  # measured 1.50 (docs/upwind.md)
     assert inflow[FACE_INDEX["x-"]] > inflow[[FACE_INDEX[f] for f in OPEN if f != "x-"]].max()
 

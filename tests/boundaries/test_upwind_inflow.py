@@ -81,10 +81,10 @@ def test_cap_stops_accepting():
 @pytest.mark.parametrize("variant, cap, expected", [("paper", None, 0), ("smoothed", None, 0),
                                                      ("smoothed", 1.5, 2), ("paper", 1.25, 1)])
 def test_cap_is_a_multiple_of_the_initial_air(variant, cap, expected):
-    """`cap` N_air_init is the ceiling: 1 for the paper (§5.3), 1.05 for smoothed; here the
+    """`cap` N_air_init is the ceiling: 1 for the paper (§5.3), 1.1 for smoothed; here the
     box is full (4 fluid, N_air_init = 4), so only a cap above 1.25 leaves room."""
     s = scene({**UPWIND, "upwind": {"variant": variant, "cap": cap}})
-    assert s.boundary.upwind.cap_factor == (cap or {"paper": 1.0, "smoothed": 1.05}[variant])
+    assert s.boundary.upwind.cap_factor == (cap or {"paper": 1.0, "smoothed": 1.1}[variant])
     p = particles([[0.1, y, 2.0] for y in (0.5, 1.5, 2.5, 3.5)], [[2.0 + y, 0, 0] for y in range(4)])
     ctx, _ = context(s, p, n_air_init=4)
     UpwindInflow([X_MINUS], s, None).apply(ctx)
@@ -123,7 +123,7 @@ def test_trace_outside_the_face_rectangle_is_rejected():
 @pytest.mark.parametrize("variant", ["paper", "smoothed"])
 def test_cap_holds_over_a_whole_run(tmp_path, variant):
     """Inflow never takes `n_air + n_flame + n_pending` above `cap` times the initial air count
-    (log.csv; `cap` = 1 for the paper, 1.05 for smoothed).
+    (log.csv; `cap` = 1 for the paper, 1.1 for smoothed).
 
     Emitted flames are fluid too and are not capped (an explosion adds them to a full box),
     so the count may exceed the cap only by flames, and never in a step with inflow."""
@@ -141,7 +141,7 @@ def test_cap_holds_over_a_whole_run(tmp_path, variant):
                  "--set", f"boundary.upwind.variant='{variant}'"]) == 0
     log = read_log(out / "log.csv")
     cap = load_scene(out / "scene.toml").boundary.upwind.cap_factor
-    assert cap == {"paper": 1.0, "smoothed": 1.05}[variant]
+    assert cap == {"paper": 1.0, "smoothed": 1.1}[variant]
     ceiling = int(cap * json.loads((out / "summary.json").read_text())["n_air_init"])
     total = np.array(log["n_air"]) + np.array(log["n_flame"]) + np.array(log["n_pending"])
     inflow = sum(np.array(log[f"inflow_{f}"]) for f in ("x-", "x+", "y+", "z-", "z+"))

@@ -26,8 +26,10 @@ Variants (`[boundary.upwind] variant`):
   the lattice's 1.2, which a settled gas never reaches, so the density test never bound), and
   (d) an exclusion radius of 0.95 `2 r c_dis`: one-by-one placement at a full spacing packs the
   injected air ~25% thinner than the gas and starves the wind, and (e) a cap of
-  `1.05 N_air_init`: a wind needs the box's count at the open-face support's limit, which the
-  default crystal atmosphere starts ~5% below (docs/upwind.md). `cap` is 1 for "paper".
+  `1.1 N_air_init`: a wind needs the box's count at the open-face support's limit, which the
+  default crystal atmosphere starts ~5% below; the exclusion and the density test then stop the
+  inflow by themselves at 1.03-1.07, so the cap is a safety net (docs/upwind.md). `cap` is 1 for
+  "paper".
 """
 
 from __future__ import annotations

@@ -153,7 +153,7 @@ SETTINGS = {
 
 
 SMOOTHED_EXCLUSION = 0.95  # measured: see docs/upwind.md
-SMOOTHED_CAP = 1.05  # measured: see docs/upwind.md
+SMOOTHED_CAP = 1.1  # a safety net: the rule itself held 1.03-1.07 (docs/upwind.md)
 
 
 class Upwind(_Table):
@@ -165,7 +165,7 @@ class Upwind(_Table):
     v_min: NonNegative = 1.0  # ... moving inward faster than v_min
     # exclusion radius in units of 2 r c_dis; default 1 for "paper", 0.95 for "smoothed"
     exclusion: Optional[Annotated[float, Field(gt=0, le=2)]] = None
-    # count ceiling in units of N_air_init; default 1 for "paper", 1.05 for "smoothed"
+    # count ceiling in units of N_air_init; default 1 for "paper", 1.1 for "smoothed"
     cap: Optional[Annotated[float, Field(ge=1, le=1.5)]] = None
 
     @property

@@ -29,13 +29,13 @@ only refill to the crystal's count, the gas thins upstream and the wind dies. Me
 box (8 x 5 x 8, u = (2, 0, 0), 3 s; `python benchmarks/wind_start.py --cap 1.0`): with the
 paper's cap (`N_air_init`) the crystal's core wind ended at -0.32 (26 injections on the upstream
 face x-, 3,571 on x+); the disordered packing's wind died too when its cap was lowered 2% or 4%
-below its own count (0.58 and 0.06). So the smoothed upwind variant's cap is `1.05 N_air_init`
-(`[boundary.upwind] cap`, docs/upwind.md): the crystal's count rises to it and the wind holds
-(core wind 1.50-1.68 at 3 s over three seeds). Denser crystals were no way out (16 x 8 x 16
-box): at 0.90 of the lattice the faces sit at the support's limit and the wind still died (0.53
-at 3 s) under the paper's cap; at 0.91 the faces disorder during the settle (1,190 evaluations),
-and from 0.92 they leak and whole layers leave (791-2,596 evaluations, ending at 0.876-0.900 of
-the lattice).
+below its own count (0.58 and 0.06). So the smoothed upwind variant may fill the box above
+`N_air_init` (its cap, `[boundary.upwind] cap`, is 1.1; docs/upwind.md): the crystal's count
+rises by 6-7% and stops there by itself, and the wind holds (core wind 1.49-1.68 at 3 s over
+three seeds). Denser crystals were no way out (16 x 8 x 16 box): at 0.90 of the lattice the
+faces sit at the support's limit and the wind still died (0.53 at 3 s) under the paper's cap; at
+0.91 the faces disorder during the settle (1,190 evaluations), and from 0.92 they leak and whole
+layers leave (791-2,596 evaluations, ending at 0.876-0.900 of the lattice).
 The crystal is as quiet as the disordered packing (`tests/test_settle.py`).
 """
 
