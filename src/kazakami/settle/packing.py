@@ -36,7 +36,9 @@ three seeds). Denser crystals were no way out (16 x 8 x 16 box): at 0.90 of the 
 faces sit at the support's limit and the wind still died (0.53 at 3 s) under the paper's cap; at
 0.91 the faces disorder during the settle (1,190 evaluations), and from 0.92 they leak and whole
 layers leave (791-2,596 evaluations, ending at 0.876-0.900 of the lattice).
-The crystal is as quiet as the disordered packing (`tests/test_settle.py`).
+The crystal is as quiet as the disordered packing (`tests/test_settle.py`). It holds a rising
+plume back somewhat: in Fig. 8 (resolution 0.4) the flame front at 10 s is 12-22% lower than in
+the disordered atmosphere (two seeds each; docs/upwind.md).
 """
 
 from __future__ import annotations
