@@ -29,7 +29,7 @@ tiled at the settled density (0.9) and cropped so that the faces need no mean st
 took 7,013 and 10,910 evaluations for Fig. 9 (a) in two runs (10,768 from the lattice), and an
 active set (moving only the rows not yet in balance between evaluations of everyone), which
 took 19,807 steps there. From the FCC crystal (the default), Fig. 9 (a) takes 258 evaluations
-(16-18 s).
+(15-18 s in three cold runs).
 """
 
 from __future__ import annotations
