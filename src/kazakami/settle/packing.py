@@ -12,8 +12,8 @@ Why a crystal: the §4 simple cubic lattice is unstable (its planes slide), so F
 melts the whole domain and then squeezes a tenth of the air out through the open faces, and
 the disordered packing that results keeps rearranging locally for thousands of steps before it
 locks (10,768 force evaluations for Fig. 9 (a)). A close-packed crystal of soft repulsive
-spheres is a stable minimum: only its faces relax. Measured (`benchmarks/settle_time.py
-`): 258 evaluations for Fig. 9 (a), 15-18 s on 2 cores (three cold runs).
+spheres is a stable minimum: only its faces relax. Measured (`benchmarks/settle_time.py`):
+258 evaluations for Fig. 9 (a), 15-18 s on 2 cores (three cold runs).
 
 Why 0.88: a crystal face carries its pressure on `2 / a^2` particles per area, each held by the
 open-face support with at most `c_int (1 - c_dis)`. At 0.9 of the lattice density the load per
