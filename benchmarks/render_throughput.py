@@ -23,14 +23,18 @@ import time
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--particles", type=int, default=50_000)
     ap.add_argument("--frames", type=int, default=7, help="fireball stages to render")
     ap.add_argument("--repeat", type=int, default=2, help="renders per stage")
     ap.add_argument("--width", type=int, default=640)
     ap.add_argument("--height", type=int, default=360)
     ap.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
-    ap.add_argument("--cold", action="store_true", help="empty numba cache: warm-up includes compiling")
+    ap.add_argument(
+        "--cold", action="store_true", help="empty numba cache: warm-up includes compiling"
+    )
     args = ap.parse_args(argv)
 
     if args.cold:  # must happen before numba is imported
@@ -87,18 +91,22 @@ def main(argv=None) -> int:
         hi = grid.origin + (sh.hi + 1.5) * grid.voxel
         march(g, sh.occupancy, grid, lo, hi, cam, st.step, st.extinction, st.smoke_color, st.ground)
         t4 = time.perf_counter()
-        for k, v in (("splat", t1 - t), ("smooth", t2 - t1), ("shade", t3 - t2), ("march", t4 - t3)):
+        for k, v in (
+            ("splat", t1 - t), ("smooth", t2 - t1), ("shade", t3 - t2), ("march", t4 - t3)
+        ):
             parts.setdefault(k, []).append(v)
 
     n_flame = int((f["kind"] == 1).sum())
     print(f"kazakami render throughput: {args.width}x{args.height}, {n_flame} flame particles")
-    print(f"  machine: {os.cpu_count()} cores, numba {numba.__version__}, {numba.get_num_threads()} threads, "
-          f"layer {numba.threading_layer()}")
+    print(f"  machine: {os.cpu_count()} cores, numba {numba.__version__}, "
+          f"{numba.get_num_threads()} threads, layer {numba.threading_layer()}")
     print(f"  grid {grid.shape[0]}x{grid.shape[1]}x{grid.shape[2]} voxels of {st.voxel_size}, "
           f"step {st.step} voxel, smoothing {st.smoothing}")
     print(f"  import: {t_import:.2f} s")
-    print(f"  JIT warm-up (first frame, {'compiling' if args.cold else 'from cache'}): {t_warm:.2f} s")
-    print(f"  per frame over {len(per_frame)} renders of {len(frames)} stages: median {statistics.median(per_frame):.3f} s, "
+    print(f"  JIT warm-up (first frame, {'compiling' if args.cold else 'from cache'}): "
+          f"{t_warm:.2f} s")
+    print(f"  per frame over {len(per_frame)} renders of {len(frames)} stages: "
+          f"median {statistics.median(per_frame):.3f} s, "
           f"min {min(per_frame):.3f} s, max {max(per_frame):.3f} s")
     print(f"  load average (1 min) at the end: {os.getloadavg()[0]:.2f}")
     print("  stages (middle frame, median of 3): "

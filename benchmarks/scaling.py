@@ -16,9 +16,9 @@ used, from /proc/stat.
 - **Emission in proportion**: flames cost ~8x an air particle in the pair pass, so a fixed
   flame count would weigh ten times more at 100k than at 1M. Each case gets fig9a's emission
   rate per particle (50,000 flames per second per 964,549 particles: the counts of the
-  explosions that start first, scaled) and is measured once it holds the flame share of the fig9a emission benchmark
-  (3,000 per 964,549). `--scene-emission` keeps every scene's own count and uses a fixed
-  `--flames-first`.
+  explosions that start first, scaled) and is measured once it holds the flame share of the
+  fig9a emission benchmark (3,000 per 964,549). `--scene-emission` keeps every scene's own
+  count and uses a fixed `--flames-first`.
 
     python benchmarks/scaling.py                          # 100k, 300k, 1M, fig11; 5 steps each
     python benchmarks/scaling.py --cases 100k,300k --steps 8 --json scaling.json

@@ -22,11 +22,11 @@ import os
 
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
-import argparse  # noqa: E402
-import json  # noqa: E402
-import sys  # noqa: E402
-import tempfile  # noqa: E402
-import time  # noqa: E402
+import argparse
+import json
+import sys
+import tempfile
+import time
 
 
 def cpu_jiffies():
@@ -91,7 +91,9 @@ def main(argv=None):
 
     t = time.perf_counter()
     s = lattice.spacing
-    tiny = validate_scene({"domain": {"size": [6 * s, 4 * s, 6 * s]}, "boundary": {"setting": "upwind"}})
+    tiny = validate_scene(
+        {"domain": {"size": [6 * s, 4 * s, 6 * s]}, "boundary": {"setting": "upwind"}}
+    )
     settle_atmosphere(tiny, cache_dir=False)
     jit = time.perf_counter() - t
     print(f"JIT warm-up (tiny settle, numba cache as found): {jit:.1f} s; "

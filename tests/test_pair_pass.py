@@ -2,12 +2,12 @@
 
 import numpy as np
 import pytest
+from reference import pair_pass_reference
 
 from kazakami.neighbors import bin_particles
 from kazakami.particles import Particles
 from kazakami.physics.pair_pass import pair_pass
-from kazakami.physics.terms import MPS, LINEAR
-from reference import pair_pass_reference
+from kazakami.physics.terms import LINEAR, MPS
 
 R_AIR = 0.172765
 

@@ -15,10 +15,14 @@ from kazakami.particles import AIR, WALL, Particles
 from kazakami.physics.pair_pass import pair_pass
 from kazakami.scene import validate_scene
 from kazakami.settle import (
-    Relaxer, _inputs, open_faces, pair_pass_accelerations, settle_atmosphere,
+    Relaxer,
+    _inputs,
+    open_faces,
+    pair_pass_accelerations,
+    settle_atmosphere,
 )
-from kazakami.settle.packing import FCC_DENSITY, fcc_cell, fcc_positions, start_positions
 from kazakami.settle import cache as settle_cache
+from kazakami.settle.packing import FCC_DENSITY, fcc_cell, fcc_positions, start_positions
 
 S = 0.2764235435025467  # lattice spacing with the paper's values (2 r_air c_dis)
 
@@ -159,7 +163,7 @@ def test_settled_air_is_balanced(settled):
 
 
 def test_settled_air_stays_in_the_box(settled):
-    scene, lattice, res = settled
+    _scene, lattice, res = settled
     x = res.air_position
     box = np.array(lattice.size)
     r = lattice.r_air
@@ -219,7 +223,7 @@ def test_settle_none_returns_the_lattice():
     scene = small_scene(settle="none")
     lattice = lattice_for(scene)
     res = settle_atmosphere(scene, lattice, cache_dir=False)
-    air, walls = lattice.positions()
+    air, _walls = lattice.positions()
     np.testing.assert_array_equal(res.air_position, air)
     assert res.iterations == 0 and res.removed == 0 and not res.cached
 
@@ -302,7 +306,7 @@ def test_settle_from_the_lattice_is_balanced_quiet_and_dearer(settled_from_latti
 def test_packing_is_part_of_the_cache_key():
     lattice = lattice_for(small_scene())
     assert _inputs(small_scene(), lattice) != _inputs(small_scene(packing="disordered"), lattice)
-    with pytest.raises(ValueError, match="air.packing"):
+    with pytest.raises(ValueError, match=r"air.packing"):
         start_positions("hcp", lattice)
 
 

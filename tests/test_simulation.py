@@ -176,8 +176,10 @@ def test_builtin_scenes_step(name):
         L = [min(v, 6.0) for v in scene.domain.size]
         overrides.append(f"domain.size={L}")
         for i, e in enumerate(scene.explosion):
-            overrides += [f"explosion[{i}].position={[min(p, l / 2) for p, l in zip(e.position, L)]}",
-                          f"explosion[{i}].count=200", f"explosion[{i}].start=0.0"]
+            overrides += [
+                f"explosion[{i}].position={[min(p, l / 2) for p, l in zip(e.position, L)]}",
+                f"explosion[{i}].count=200", f"explosion[{i}].start=0.0",
+            ]
     sim = Simulation(load_scene(name, overrides=overrides))
     for _ in range(5):
         sim.step()

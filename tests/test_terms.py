@@ -10,7 +10,7 @@ from kazakami.simulation import Simulation
 
 
 def _closed_empty_box(**model):
-    walls = {f: "wall" for f in ("x-", "x+", "y-", "y+", "z-", "z+")}
+    walls = dict.fromkeys(("x-", "x+", "y-", "y+", "z-", "z+"), "wall")
     return validate_scene({"domain": {"size": [6.0, 6.0, 6.0]}, "boundary": walls,
                            "air": {"settle": "none"}, "model": model,
                            "scene": {"duration": 2.0}})

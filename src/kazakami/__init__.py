@@ -10,7 +10,7 @@ inflow boundary condition of Takeshita et al.
 
 __version__ = "0.1.0"
 
-from .scene import Scene, SceneError, load_scene  # noqa: E402
-from .simulation import Simulation  # noqa: E402
+from .scene import Scene, SceneError, load_scene
+from .simulation import Simulation
 
-__all__ = ["Scene", "SceneError", "Simulation", "load_scene", "__version__"]
+__all__ = ["Scene", "SceneError", "Simulation", "__version__", "load_scene"]

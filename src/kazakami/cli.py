@@ -40,8 +40,8 @@ def cmd_run(args) -> int:
     try:
         if args.resume:
             if args.scene or args.set or args.duration is not None or args.resolution is not None:
-                return _error("--resume OUT takes no SCENE, --set, --duration or --resolution: the run "
-                              "continues with its own scene.toml", BAD_INPUT)
+                return _error("--resume OUT takes no SCENE, --set, --duration or --resolution: "
+                              "the run continues with its own scene.toml", BAD_INPUT)
             print(f"resuming {args.resume}", file=sys.stderr)
             sim, summary = resume_simulation(Path(args.resume), progress=not args.quiet)
             out = Path(args.resume)

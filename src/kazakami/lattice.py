@@ -69,4 +69,5 @@ def lattice_for(scene: Scene) -> Lattice:
     s = 2.0 * r * scene.air.spacing_factor
     cells = tuple(max(1, round(L / s)) for L in scene.domain.size)
     walls = tuple(f for f, rule in scene.boundary.faces.items() if rule.type == "wall")
-    return Lattice(spacing=s, r_air=r, cells=cells, walls=tuple(f for f in FACE_NAMES if f in walls))
+    return Lattice(spacing=s, r_air=r, cells=cells,
+                   walls=tuple(f for f in FACE_NAMES if f in walls))

@@ -96,7 +96,10 @@ class Particles:
         self.growth = float(growth)
         self.n = 0
         self.next_id = 0
-        self._data = {name: np.zeros((int(capacity), *shape), dtype) for name, (dtype, shape) in FIELDS.items()}
+        self._data = {
+            name: np.zeros((int(capacity), *shape), dtype)
+            for name, (dtype, shape) in FIELDS.items()
+        }
         self._data["inflow_face"][:] = NO_FACE
         self._buffers: dict = {}
 
@@ -201,7 +204,7 @@ class Particles:
         return out
 
     @classmethod
-    def from_state(cls, state: dict, max_capacity: int = 200_000_000) -> "Particles":
+    def from_state(cls, state: dict, max_capacity: int = 200_000_000) -> Particles:
         n = len(state["id"])
         p = cls(capacity=max(1024, int(n * 1.25)), max_capacity=max_capacity)
         for name in FIELDS:

@@ -227,7 +227,7 @@ class Simulation:
         self.settle = SettleSummary(**meta["settle"])
 
     @classmethod
-    def from_checkpoint(cls, scene: Scene, path: Path) -> "Simulation":
+    def from_checkpoint(cls, scene: Scene, path: Path) -> Simulation:
         from .io.checkpoint import read_checkpoint
 
         arrays, meta = read_checkpoint(path)

@@ -113,7 +113,7 @@ def test_bad_input_raises_naming_the_folder_or_flag(runs, run_copy):
     fast = run_copy("small", "fast")
     scene = (fast / "scene.toml").read_text().replace("fps = 10.0", "fps = 20.0")
     (fast / "scene.toml").write_text(scene)
-    with pytest.raises(AnalysisError, match="different fps: .*small at 10, .*fast at 20"):
+    with pytest.raises(AnalysisError, match=r"different fps: .*small at 10, .*fast at 20"):
         compare_runs([runs["small"], fast])
     with pytest.raises(AnalysisError, match="--direction"):
         compare_runs([runs["small"]], direction="up")

@@ -54,13 +54,13 @@ def test_unfinished_runs_are_refused_unless_allowed(run_copy):
 
 
 def test_missing_folder_scene_or_frames_name_the_folder(tmp_path, run_copy):
-    with pytest.raises(AnalysisError, match="run folder not found: .*nowhere"):
+    with pytest.raises(AnalysisError, match=r"run folder not found: .*nowhere"):
         read_run(tmp_path / "nowhere")
     (tmp_path / "empty").mkdir()
-    with pytest.raises(AnalysisError, match="no scene.toml in .*empty"):
+    with pytest.raises(AnalysisError, match=r"no scene.toml in .*empty"):
         read_run(tmp_path / "empty")
     frameless = run_copy("small", "frameless")
     for f in (frameless / "frames").iterdir():
         f.unlink()
-    with pytest.raises(AnalysisError, match="no frames in .*frameless"):
+    with pytest.raises(AnalysisError, match=r"no frames in .*frameless"):
         read_run(frameless)

@@ -2,11 +2,11 @@
 
 import numpy as np
 import pytest
+from helpers import R_AIR, context, particles, scene
 
 from kazakami.boundaries.faces import FACE_INDEX, inward_normal, signed_distance
 from kazakami.boundaries.fixed_inflow import FixedInflow
 from kazakami.boundaries.outflow import Outflow
-from helpers import R_AIR, context, particles, scene
 
 INFLOW = {"y-": "wall", "y+": "outflow",
           **{f: {"type": "outflow", "inflow": "fixed"} for f in ("x-", "x+", "z-", "z+")}}

@@ -2,11 +2,11 @@
 
 import numpy as np
 import pytest
+from helpers import R_AIR, context, particles, scene
 
 from kazakami.boundaries.faces import FACE_INDEX, signed_distance
 from kazakami.boundaries.periodic import Periodic
 from kazakami.particles import AIR, FLAME
-from helpers import R_AIR, context, particles, scene
 
 PERIODIC = {"y-": "wall", "y+": "outflow", "x-": "periodic", "x+": "periodic",
             "z-": "periodic", "z+": "periodic"}

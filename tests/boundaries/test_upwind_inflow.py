@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
+from helpers import R_AIR, context, particles, scene
 
 from kazakami.boundaries.faces import FACE_INDEX, signed_distance
 from kazakami.boundaries.upwind_inflow import UpwindInflow, back_trace, upwind_candidates
-from helpers import R_AIR, context, particles, scene
 
 UPWIND = {"y-": "wall", **{f: {"type": "outflow", "inflow": "upwind"}
                            for f in ("x-", "x+", "y+", "z-", "z+")}}
@@ -20,8 +20,10 @@ def test_candidates_are_exactly_those_meeting_all_three_conditions():
         for sparse in (True, False):
             for inward in (True, False):
                 for _ in range(5):
-                    d_b = rng.uniform(-0.9, 0.9) * c_near * R_AIR if near else rng.uniform(1.05, 3) * c_near * R_AIR
-                    rho = rng.uniform(0, 0.99) * c_dens * rho_0 if sparse else rng.uniform(1.01, 2) * c_dens * rho_0
+                    d_b = (rng.uniform(-0.9, 0.9) * c_near * R_AIR if near
+                           else rng.uniform(1.05, 3) * c_near * R_AIR)
+                    rho = (rng.uniform(0, 0.99) * c_dens * rho_0 if sparse
+                           else rng.uniform(1.01, 2) * c_dens * rho_0)
                     u_n = rng.uniform(1.01, 4) * v_min if inward else rng.uniform(-3, 0.99) * v_min
                     rows.append((d_b, rho, u_n, near and sparse and inward))
     d_b, rho, u_n, want = map(np.array, zip(*rows))
@@ -61,7 +63,7 @@ def test_exclusion_keeps_the_faster_of_two_close_candidates(variant):
     s = scene({**UPWIND, "upwind": {"variant": variant}})
     p = particles([[0.1, 2.0, 2.0], [0.1, 2.1, 2.0], [0.1, 3.0, 1.0]],
                   [[2.0, 0.0, 0.0], [2.5, 0.0, 0.0], [1.5, 0.0, 0.0]])
-    ctx, box = context(s, p)
+    ctx, _box = context(s, p)
     UpwindInflow([X_MINUS], s, None).apply(ctx)
     new = np.flatnonzero(p.pending)
     assert len(new) == 2
@@ -71,7 +73,8 @@ def test_exclusion_keeps_the_faster_of_two_close_candidates(variant):
 
 def test_cap_stops_accepting():
     s = scene(UPWIND)
-    p = particles([[0.1, y, 2.0] for y in (0.5, 1.5, 2.5, 3.5)], [[2.0 + y, 0, 0] for y in range(4)])
+    p = particles([[0.1, y, 2.0] for y in (0.5, 1.5, 2.5, 3.5)],
+                  [[2.0 + y, 0, 0] for y in range(4)])
     ctx, _ = context(s, p, n_air_init=6)  # 4 fluid now: room for 2
     UpwindInflow([X_MINUS], s, None).apply(ctx)
     assert p.pending.sum() == 2 and ctx.n_fluid == 6
@@ -85,7 +88,8 @@ def test_cap_is_a_multiple_of_the_initial_air(variant, cap, expected):
     box is full (4 fluid, N_air_init = 4), so only a cap above 1.25 leaves room."""
     s = scene({**UPWIND, "upwind": {"variant": variant, "cap": cap}})
     assert s.boundary.upwind.cap_factor == (cap or {"paper": 1.0, "smoothed": 1.1}[variant])
-    p = particles([[0.1, y, 2.0] for y in (0.5, 1.5, 2.5, 3.5)], [[2.0 + y, 0, 0] for y in range(4)])
+    p = particles([[0.1, y, 2.0] for y in (0.5, 1.5, 2.5, 3.5)],
+                  [[2.0 + y, 0, 0] for y in range(4)])
     ctx, _ = context(s, p, n_air_init=4)
     UpwindInflow([X_MINUS], s, None).apply(ctx)
     assert p.pending.sum() == expected  # int(cap * 4) - 4

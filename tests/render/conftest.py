@@ -10,7 +10,9 @@ import pytest
 from kazakami.render.synthetic import ball, frame_of
 
 
-def write_tiny_run(path: Path, frames: int = 4, name: str = "tiny", fps: float = 10, render_toml: str = "") -> Path:
+def write_tiny_run(
+    path: Path, frames: int = 4, name: str = "tiny", fps: float = 10, render_toml: str = ""
+) -> Path:
     """A run folder with a small hot ball that rises and cools, among cold air."""
     (path / "frames").mkdir(parents=True)
     (path / "scene.toml").write_text(f'[scene]\nname = "{name}"\nfps = {fps}\n\n{render_toml}')

@@ -7,7 +7,14 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
-from kazakami.render import RenderError, RenderSettings, contact_sheet, list_frames, read_run, render_run
+from kazakami.render import (
+    RenderError,
+    RenderSettings,
+    contact_sheet,
+    list_frames,
+    read_run,
+    render_run,
+)
 from kazakami.render.selection import parse_frames, select_frames
 
 
@@ -65,7 +72,8 @@ def test_contact_sheet(tiny_run, tmp_path):
     grey = np.all(img == 200, axis=2)
     assert grey.sum() > 0.5 * 64 * 36
     # Labels changed -> different picture.
-    out2 = contact_sheet(runs, "0,2", tmp_path / "s2.png", width=64, labels=["first", "second"], progress=False)
+    out2 = contact_sheet(runs, "0,2", tmp_path / "s2.png", width=64, labels=["first", "second"],
+                         progress=False)
     assert not np.array_equal(iio.imread(out2), img)
 
 

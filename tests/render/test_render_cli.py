@@ -62,7 +62,8 @@ def test_render_camera_and_look_flags(tiny_run):
     base = ["render", run, "--width", 64, "--height", 36, "--no-movie", "-q"]
     assert _run(*base) == 0
     front = iio.imread(run / "render" / "frame_000000.png")
-    assert _run(*base, "--camera", "oblique", "--exposure", 3, "--hot-air", "--voxel-size", 0.4) == 0
+    assert _run(*base, "--camera", "oblique", "--exposure", 3, "--hot-air",
+                "--voxel-size", 0.4) == 0
     assert not np.array_equal(front, iio.imread(run / "render" / "frame_000000.png"))
     assert _run(*base, "--camera", "10,5,-20:10,4,5", "--fov", 30) == 0
 
@@ -83,7 +84,8 @@ def test_render_camera_and_look_flags(tiny_run):
         (["sheet", "{run}", "{missing}", "--frames", "0"], "run folder not found"),
         (["sheet", "{run}", "--frames", "50,x"], "bad --frames"),
         (["sheet", "{run}", "--frames", "7,8"], "none of the frames"),
-        (["sheet", "{run}", "--frames", "0", "-o", "{missing}/s.png"], "output folder does not exist"),
+        (["sheet", "{run}", "--frames", "0", "-o", "{missing}/s.png"],
+         "output folder does not exist"),
     ],
 )
 def test_bad_input_gives_a_message_and_status_2(tmp_path, tiny_run, capsys, argv, message):

@@ -29,11 +29,14 @@ def test_hot_ball_brighter_at_centre_than_rim():
     # medium nor the tone curve saturates: the long path through the middle
     # gathers more light than the short ones near the rim.
     # A black sky, so only the emission counts.
-    st = RenderSettings(width=200, height=120, ground=False, outline=False, exposure=0.2, background=(0, 0, 0))
+    st = RenderSettings(width=200, height=120, ground=False, outline=False, exposure=0.2,
+                        background=(0, 0, 0))
     img = render_frame(frame_of(ball(CENTRE, 2.5, 3000, 1500.0, particle_radius=0.06)), st, DOMAIN)
     lum = _lum(img)
     cam, col, row = _project(st, CENTRE)
-    rim_px, _ = cam.project(np.array([CENTRE]) + 2.2 * np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]]))
+    rim_px, _ = cam.project(
+        np.array([CENTRE]) + 2.2 * np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]])
+    )
     r, c = int(row), int(col)
     centre = lum[r - 1 : r + 2, c - 1 : c + 2].mean()
     rim = np.mean([lum[int(y), int(x)] for x, y in rim_px])
@@ -46,7 +49,7 @@ def test_background_kept_exactly_where_rays_meet_nothing():
     st = RenderSettings(width=160, height=90, ground=False, outline=False)
     img = render_frame(frame_of(ball(CENTRE, 2.0, 3000, 1600.0)), st, DOMAIN)
     bg = np.round(np.array(st.background) * 255).astype(np.uint8)
-    cam, col, row = _project(st, CENTRE)
+    _cam, col, row = _project(st, CENTRE)
     rr, cc = np.mgrid[0 : st.height, 0 : st.width]
     # The ball (plus kernel spread) covers well under 30 pixels of radius here.
     far = np.hypot(rr + 0.5 - row, cc + 0.5 - col) > 30
@@ -69,7 +72,7 @@ def test_cold_smoke_in_front_darkens_the_fire():
     smoke = ball((CENTRE[0], CENTRE[1], CENTRE[2] - 3.5), 1.2, 6000, 300.0, seed=2)
     alone = render_frame(frame_of(hot), st, DOMAIN)
     behind = render_frame(frame_of(hot, smoke), st, DOMAIN)
-    cam, col, row = _project(st, CENTRE)
+    _cam, col, row = _project(st, CENTRE)
     r, c = int(row), int(col)
     assert _lum(behind[r, c]) < 0.5 * _lum(alone[r, c]), (behind[r, c], alone[r, c])
     # Smoke alone against the sky is darker than the sky: it absorbs.
@@ -80,7 +83,7 @@ def test_cold_smoke_in_front_darkens_the_fire():
 
 def test_cooling_changes_colour_from_yellow_white_to_red():
     st = RenderSettings(width=120, height=68, ground=False, outline=False)
-    cam, col, row = _project(st, CENTRE)
+    _cam, col, row = _project(st, CENTRE)
     px = {}
     for t in (1800.0, 1100.0):
         img = render_frame(frame_of(ball(CENTRE, 2.0, 15000, t)), st, DOMAIN)
@@ -129,7 +132,9 @@ def test_camera_views_frame_the_domain():
         cam = make_camera(CameraSettings(view=view), L, 640, 360)
         px, depth = cam.project(corners)
         assert np.all(depth > 0), view
-        assert np.all((px[:, 0] >= 0) & (px[:, 0] <= 640) & (px[:, 1] >= 0) & (px[:, 1] <= 360)), view
+        assert np.all(
+            (px[:, 0] >= 0) & (px[:, 0] <= 640) & (px[:, 1] >= 0) & (px[:, 1] <= 360)
+        ), view
         # ... and fills it: the box spans most of the width or the height.
         span = max(np.ptp(px[:, 0]) / 640, np.ptp(px[:, 1]) / 360)
         assert span > 0.85, (view, span)

@@ -55,7 +55,8 @@ def test_from_a_toml_table():
         """
     )
     st = RenderSettings.model_validate(doc["render"])
-    assert st.width == 320 and st.camera.position == (25.0, 10.0, -30.0) and st.camera.target is None
+    assert (st.width == 320 and st.camera.position == (25.0, 10.0, -30.0)
+            and st.camera.target is None)
     assert st.ramp[-1] == (1800.0, 5.0, 4.0, 3.0)
     # A dump (None left out, as TOML has no null) reads back the same.
     again = RenderSettings.model_validate(st.model_dump(exclude_none=True))

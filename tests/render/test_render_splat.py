@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from kazakami.render.colormap import ramp_lut
 from kazakami.render.settings import RenderSettings
 from kazakami.render.splat import MARGIN, make_grid, particle_weights, shade, smooth, splat
-from kazakami.render.colormap import ramp_lut
 
 
 def _particles(n, L, seed=0, outside=0):
@@ -58,7 +58,7 @@ def test_volume_fraction_weights_and_hot_air_selection():
         "radius": np.array([0.3, 0.2, 0.25, 0.3], np.float32),
         "kind": np.array([1, 0, 0, 2], np.uint8),  # flame, cool air, hot air, wall
     }
-    pos, wa, we, t = particle_weights(frame, st, 0.5)
+    pos, wa, we, _t = particle_weights(frame, st, 0.5)
     assert len(pos) == 2  # the flame and the hot air
     v = 4 / 3 * np.pi * np.array([0.3, 0.25]) ** 3 / 0.5**3
     np.testing.assert_allclose(wa, [v[0], 0.0], rtol=1e-6)

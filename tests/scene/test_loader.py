@@ -21,7 +21,9 @@ def _problems(tmp_path, text, *sets):
 def test_defaults_are_the_papers():
     s = validate_scene({"domain": {"size": [4, 3, 4]}})
     m = s.model
-    assert (m.c_vis, m.c_int, m.c_buo, m.c_con, m.c_rad, m.k) == (0.1, 15.0, 0.5, 0.5, 1000.0, 0.003)
+    assert (m.c_vis, m.c_int, m.c_buo, m.c_con, m.c_rad, m.k) == (
+        0.1, 15.0, 0.5, 0.5, 1000.0, 0.003
+    )
     assert (s.air.mass, s.air.temperature, s.air.spacing_factor) == (0.025, 288.0, 0.8)
     assert s.boundary.faces["y-"].type == "wall"
     assert {f: r.inflow for f, r in s.boundary.faces.items() if f != "y-"} == dict.fromkeys(
@@ -34,12 +36,15 @@ def test_defaults_are_the_papers():
     (BASE + "[air]\nmass = -1.0\n", [], "air.mass: input should be greater than 0"),
     (BASE + "[scene]\nfps = 0\n", [], "scene.fps: input should be greater than 0"),
     (BASE + "[scene]\nduration = -2\n", [], "scene.duration: input should be greater than 0"),
-    ("[domain]\nsize = [4.0, -3.0, 4.0]\n", [], "domain: size: every length must be > 0, got y = -3.0"),
+    ("[domain]\nsize = [4.0, -3.0, 4.0]\n", [],
+     "domain: size: every length must be > 0, got y = -3.0"),
     (BASE + "[[explosion]]\nposition = [1, 1, 1]\n[[explosion]]\nposition = [1, 1]\n", [],
      "explosion[1].position: expected 3 numbers, got 2"),
-    (BASE + "[[explosion]]\nposition = [1, 9, 1]\n", [], "explosion[0].position: y = 9.0 is outside the domain"),
+    (BASE + "[[explosion]]\nposition = [1, 9, 1]\n", [],
+     "explosion[0].position: y = 9.0 is outside the domain"),
     (BASE + '[boundary]\n"x-" = "periodic"\n', [], "face 'x-' is periodic but its partner 'x+'"),
-    (BASE + '[boundary]\n"w+" = "wall"\n', [], "boundary.w+: unknown key; valid keys: setting, x-, x+"),
+    (BASE + '[boundary]\n"w+" = "wall"\n', [],
+     "boundary.w+: unknown key; valid keys: setting, x-, x+"),
     (BASE + '[boundary]\n"x-" = "door"\n', [], "boundary.x-: expected \"wall\", \"outflow\""),
     (BASE + "[model]\nweight = 'cubic'\n", [], "model.weight: expected one of 'linear' or 'mps'"),
     (BASE, ["scene.nope=1"], "scene.nope: unknown key"),

@@ -22,7 +22,8 @@ def test_counts_and_rules_equal_table1(row):
     assert lattice_for(s).counts() == (row["air"], row["wall"])
     assert sum(e.count for e in s.explosion) == row["flame"]
     assert s.boundary.setting == row["setting"]
-    assert sorted(f for f, r in s.boundary.faces.items() if r.type == "wall") == sorted(row["walls"])
+    assert (sorted(f for f, r in s.boundary.faces.items() if r.type == "wall")
+            == sorted(row["walls"]))
     periodic = {f for f, r in s.boundary.faces.items() if r.type == "periodic"}
     assert periodic == ({"x-", "x+", "z-", "z+"} if row["setting"] == "periodic" else set())
     # the paper's rules, literally: its lattice, its variant of the upwind rule

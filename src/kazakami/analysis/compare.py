@@ -422,4 +422,5 @@ def compare_runs(runs, reference=None, after: float = 0.5, voxel: float = 1.0, d
     return Comparison(runs=results, reference=ref, after=float(after), voxel=float(voxel),
                       direction=_direction_label(direction),
                       region=region, warnings=warnings,
-                      reference_rule="largest domain volume" if reference is None else "--reference")
+                      reference_rule=("largest domain volume" if reference is None
+                                      else "--reference"))

@@ -161,12 +161,16 @@ def read_run(path, label: str | None = None, allow_unfinished: bool = False) -> 
         fps = float(scene.get("fps", 0))
         air_temperature = float(doc.get("air", {}).get("temperature", DEFAULT_AIR_TEMPERATURE))
     except (TypeError, ValueError):
-        raise AnalysisError(f"bad [scene] fps or [air] temperature in {run_dir / 'scene.toml'}") from None
+        raise AnalysisError(
+            f"bad [scene] fps or [air] temperature in {run_dir / 'scene.toml'}"
+        ) from None
     if not fps > 0:
         raise AnalysisError(f"no positive [scene] fps in {run_dir / 'scene.toml'}")
     frames = [(frame_number(p), p) for p in list_frames(run_dir)]
     if not frames:
-        raise AnalysisError(f"no frames in {run_dir} (expected {run_dir / 'frames'}/frame_NNNNNN.npz)")
+        raise AnalysisError(
+            f"no frames in {run_dir} (expected {run_dir / 'frames'}/frame_NNNNNN.npz)"
+        )
     summary = _read_summary(run_dir)
     unfinished = summary is None or summary.get("interrupted", False)
     if unfinished and not allow_unfinished:

@@ -21,14 +21,14 @@ class StepLog:
     def __init__(self, path: Path, resume_after_step: int | None = None):
         self.path = Path(path)
         if resume_after_step is None or not self.path.exists():
-            self._file = open(self.path, "w", newline="")
+            self._file = open(self.path, "w", newline="")  # noqa: SIM115 - kept open across calls
             self._writer = csv.writer(self._file)
             self._writer.writerow(COLUMNS)
         else:
             with open(self.path, newline="") as f:
                 rows = list(csv.reader(f))
             kept = [rows[0]] + [r for r in rows[1:] if r and int(r[0]) <= resume_after_step]
-            self._file = open(self.path, "w", newline="")
+            self._file = open(self.path, "w", newline="")  # noqa: SIM115 - kept open across calls
             self._writer = csv.writer(self._file)
             self._writer.writerows(kept)
         self._file.flush()
@@ -57,7 +57,9 @@ def read_log(path: Path) -> dict[str, list]:
     for r in rows:
         for c, v in r.items():
             try:
-                out[c].append(float(v) if any(ch in v for ch in ".eE") or v in ("inf", "nan") else int(v))
+                out[c].append(
+                    float(v) if any(ch in v for ch in ".eE") or v in ("inf", "nan") else int(v)
+                )
             except ValueError:
                 out[c].append(v)
     return out

@@ -91,7 +91,8 @@ class Backdrop:
         v = np.asarray(lp)[None, :] - self.points
         r2 = np.einsum("ij,ij->i", v, v) + 1.0  # +1 avoids the singularity
         cos = np.clip(v[:, 1] / np.sqrt(r2), 0.0, 1.0)
-        irr = (self.fire_light * 0.05 / (4.0 * np.pi)) * (cos / r2)[:, None] * np.asarray(power)[None, :]
+        irr = ((self.fire_light * 0.05 / (4.0 * np.pi)) * (cos / r2)[:, None]
+               * np.asarray(power)[None, :])
         out = self.base.copy()
         out[self.hit] = np.minimum(out[self.hit] + self.keep * tone_map(irr, self.exposure), 1.0)
         return out

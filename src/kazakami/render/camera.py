@@ -74,7 +74,8 @@ def make_camera(settings: CameraSettings, domain_size, width: int, height: int) 
     L = np.asarray(domain_size, dtype=np.float64).reshape(3)
     tan_v = math.tan(math.radians(settings.fov) / 2.0)
     tan_h = tan_v * width / height
-    target = np.asarray(settings.target, dtype=np.float64) if settings.target is not None else 0.5 * L
+    target = (np.asarray(settings.target, dtype=np.float64) if settings.target is not None
+              else 0.5 * L)
     up_hint = np.asarray(settings.up, dtype=np.float64)
     if np.linalg.norm(up_hint) == 0:
         up_hint = np.array([0.0, 1.0, 0.0])
@@ -97,7 +98,8 @@ def make_camera(settings: CameraSettings, domain_size, width: int, height: int) 
         v = corners - centre
         x, y, z = v @ r, v @ u, v @ f
         # Corner at camera depth D + z must satisfy |x| <= tan_h (D + z) / m, same for y.
-        dist = max(float(np.max(np.abs(x) * m / tan_h - z)), float(np.max(np.abs(y) * m / tan_v - z)))
+        dist = max(float(np.max(np.abs(x) * m / tan_h - z)),
+                   float(np.max(np.abs(y) * m / tan_v - z)))
         dist = max(dist, 1e-3 + float(np.max(-z)))  # keep the whole box in front of the eye
         if settings.target is not None or it == 3:
             break

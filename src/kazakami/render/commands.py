@@ -81,7 +81,10 @@ def _camera_updates(spec: str | None) -> dict:
         return {"camera.view": spec, "_reset": True}
     if ":" in spec:
         eye, target = spec.split(":", 1)
-        return {"camera.position": _vec3(eye, "--camera position"), "camera.target": _vec3(target, "--camera target")}
+        return {
+            "camera.position": _vec3(eye, "--camera position"),
+            "camera.target": _vec3(target, "--camera target"),
+        }
     if spec and (spec[0].isdigit() or spec[0] in "-+."):
         return {"camera.position": _vec3(spec, "--camera position")}
     raise RenderError(
@@ -150,7 +153,8 @@ def run_sheet(args) -> int:
 
     try:
         settings = None
-        if any(v is not None for v in (args.camera, args.fov, args.voxel_size, args.exposure, args.hot_air)):
+        if any(v is not None
+               for v in (args.camera, args.fov, args.voxel_size, args.exposure, args.hot_air)):
             settings = _settings_for(args, read_run(args.runs[0]).settings)
         labels = [s.strip() for s in args.labels.split(",")] if args.labels else None
         out = contact_sheet(
@@ -193,10 +197,21 @@ def _positive_float(text: str) -> float:
 
 def _look_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("look (override the [render] table)")
-    g.add_argument("--camera", metavar="SPEC", help="view name (front, side, top, oblique), X,Y,Z or X,Y,Z:TX,TY,TZ")
-    g.add_argument("--fov", type=_positive_float, metavar="DEG", help="vertical field of view in degrees")
-    g.add_argument("--voxel-size", type=_positive_float, metavar="L", help="voxel edge in length units (default 0.3)")
-    g.add_argument("--exposure", type=_positive_float, metavar="X", help="brightness of the emission (default 1.2)")
+    g.add_argument(
+        "--camera", metavar="SPEC",
+        help="view name (front, side, top, oblique), X,Y,Z or X,Y,Z:TX,TY,TZ",
+    )
+    g.add_argument(
+        "--fov", type=_positive_float, metavar="DEG", help="vertical field of view in degrees"
+    )
+    g.add_argument(
+        "--voxel-size", type=_positive_float, metavar="L",
+        help="voxel edge in length units (default 0.3)",
+    )
+    g.add_argument(
+        "--exposure", type=_positive_float, metavar="X",
+        help="brightness of the emission (default 1.2)",
+    )
     g.add_argument(
         "--hot-air", action=argparse.BooleanOptionalAction, default=None,
         help="also show hot air (air above ambient + hot_air_threshold)",
@@ -211,11 +226,19 @@ def register(subparsers) -> None:
         description=RENDER_HELP, epilog=RENDER_EPILOG, formatter_class=fmt,
     )
     p.add_argument("out", metavar="OUT", help="run folder (holds frames/ and scene.toml)")
-    p.add_argument("--width", type=_positive_int, metavar="W", help="image width in pixels (default 640)")
-    p.add_argument("--height", type=_positive_int, metavar="H", help="image height in pixels (default 360)")
-    p.add_argument("--frames", metavar="SPEC", help="frames to render, e.g. 0:100 or 50,100 (default: all)")
+    p.add_argument(
+        "--width", type=_positive_int, metavar="W", help="image width in pixels (default 640)"
+    )
+    p.add_argument(
+        "--height", type=_positive_int, metavar="H", help="image height in pixels (default 360)"
+    )
+    p.add_argument(
+        "--frames", metavar="SPEC", help="frames to render, e.g. 0:100 or 50,100 (default: all)"
+    )
     _look_options(p)
-    p.add_argument("--fps", type=_positive_float, help="movie frame rate (default: [scene] fps, else 30)")
+    p.add_argument(
+        "--fps", type=_positive_float, help="movie frame rate (default: [scene] fps, else 30)"
+    )
     p.add_argument("--no-movie", action="store_true", help="write the PNGs only")
     p.add_argument(
         "--skip-existing", action="store_true",
@@ -229,12 +252,20 @@ def register(subparsers) -> None:
         description=SHEET_HELP, epilog=SHEET_EPILOG, formatter_class=fmt,
     )
     s.add_argument("runs", nargs="+", metavar="OUT", help="run folders, one row each")
-    s.add_argument("--frames", required=True, metavar="SPEC", help="columns, e.g. 50,100,150 or 0:301:50")
+    s.add_argument(
+        "--frames", required=True, metavar="SPEC", help="columns, e.g. 50,100,150 or 0:301:50"
+    )
     s.add_argument("-o", "--output", default="sheet.png", help="output image (default sheet.png)")
-    s.add_argument("--tile-width", type=_positive_int, metavar="W", help="tile width in pixels (default 320)")
-    s.add_argument("--tile-height", type=_positive_int, metavar="H", help="tile height (default: keep aspect)")
+    s.add_argument(
+        "--tile-width", type=_positive_int, metavar="W", help="tile width in pixels (default 320)"
+    )
+    s.add_argument(
+        "--tile-height", type=_positive_int, metavar="H", help="tile height (default: keep aspect)"
+    )
     s.add_argument("--labels", metavar="A,B,...", help="row labels instead of the run names")
-    s.add_argument("--rerender", action="store_true", help="render every tile, ignoring OUT/render PNGs")
+    s.add_argument(
+        "--rerender", action="store_true", help="render every tile, ignoring OUT/render PNGs"
+    )
     _look_options(s)
     s.add_argument("-q", "--quiet", action="store_true", help="no progress bar or summary")
     s.set_defaults(func=run_sheet)

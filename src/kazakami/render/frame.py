@@ -68,5 +68,6 @@ def render_frame(frame, settings: RenderSettings | None = None, domain_size=None
 
     back = get_backdrop(camera, settings, L).render(light)
 
-    img = tone_map(emitted.astype(np.float64), settings.exposure) + scattered + trans[..., None] * back
+    img = (tone_map(emitted.astype(np.float64), settings.exposure) + scattered
+           + trans[..., None] * back)
     return np.round(np.clip(img, 0.0, 1.0) * 255.0).astype(np.uint8)

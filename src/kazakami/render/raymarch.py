@@ -111,7 +111,7 @@ def _march_kernel(
                 if occ[bi, bj, bk] == 0:
                     # Jump to the first lattice sample past this empty block.
                     texit = 1e30
-                    for a, v, dv, b in ((0, v0, du0, bi), (1, v1, du1, bj), (2, v2, du2, bk)):
+                    for _a, v, dv, b in ((0, v0, du0, bi), (1, v1, du1, bj), (2, v2, du2, bk)):
                         if dv > 1e-12:
                             texit = min(texit, ((b + 1) * BLOCK - v) / dv)
                         elif dv < -1e-12:
@@ -188,7 +188,9 @@ def row_order(height: int, groups: int = 16) -> np.ndarray:
     return np.concatenate([np.arange(s, height, groups) for s in range(groups)]).astype(np.int64)
 
 
-def march(g, occ, grid, box_lo, box_hi, camera, step: float, extinction: float, smoke, clip_ground: bool):
+def march(
+    g, occ, grid, box_lo, box_hi, camera, step: float, extinction: float, smoke, clip_ground: bool
+):
     """Ray-march the shaded grid ``g`` (nx, ny, nz, 4) float32.
 
     ``occ`` (ceil(nx/BLOCK), ceil(ny/BLOCK), ceil(nz/BLOCK)) uint8 is non-zero

@@ -45,7 +45,9 @@ def resolve_frames(run_dir, frames) -> dict[int, Path]:
     items = parse_frames(frames) if isinstance(frames, str) else [int(f) for f in frames]
     chosen = select_frames(items, available)
     if not chosen:
-        raise RenderError(f"--frames {frames!r} matches none of the frames in {Path(run_dir) / 'frames'}")
+        raise RenderError(
+            f"--frames {frames!r} matches none of the frames in {Path(run_dir) / 'frames'}"
+        )
     return {n: available[n] for n in chosen}
 
 
@@ -84,7 +86,8 @@ def render_run(
     rdir.mkdir(exist_ok=True)
 
     written: list[Path] = []
-    bar = tqdm(chosen.items(), total=len(chosen), desc=f"render {info.name}", unit="frame", disable=not progress)
+    bar = tqdm(chosen.items(), total=len(chosen), desc=f"render {info.name}", unit="frame",
+               disable=not progress)
     for number, src in bar:
         png = rdir / f"frame_{number:06d}.png"
         if skip_existing and png.is_file() and png.stat().st_mtime >= src.stat().st_mtime:

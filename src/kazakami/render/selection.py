@@ -56,7 +56,7 @@ def select_frames(items: list[Item], available, require_listed: bool = True) -> 
     Ranges pick only existing frames.  A single number that does not exist
     raises :class:`RenderError` when ``require_listed``, else it is kept.
     """
-    avail = sorted(set(int(a) for a in available))
+    avail = sorted({int(a) for a in available})
     have = set(avail)
     chosen: set[int] = set()
     for it in items:

@@ -13,6 +13,7 @@ tone curve map them to the screen).
 
 from __future__ import annotations
 
+import itertools
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
@@ -81,10 +82,15 @@ class RenderSettings(_Strict):
     )
     step: float = Field(0.5, gt=0.05, le=2.0, description="ray-march step in voxel sizes")
 
-    exposure: float = Field(1.2, gt=0.0, description="multiplies emitted radiance before the tone curve")
-    emission: float = Field(1.0, ge=0.0, description="emission strength per unit volume fraction and length")
+    exposure: float = Field(
+        1.2, gt=0.0, description="multiplies emitted radiance before the tone curve"
+    )
+    emission: float = Field(
+        1.0, ge=0.0, description="emission strength per unit volume fraction and length"
+    )
     extinction: float = Field(
-        2.5, ge=0.0, description="absorption coefficient (1/length) of material at volume fraction 1"
+        2.5, ge=0.0,
+        description="absorption coefficient (1/length) of material at volume fraction 1",
     )
     ramp: list[tuple[float, float, float, float]] = Field(
         default_factory=lambda: list(DEFAULT_RAMP),
@@ -98,8 +104,12 @@ class RenderSettings(_Strict):
     background: Colour = Field((0.30, 0.34, 0.40), description="sky colour where rays meet nothing")
     ground: bool = Field(True, description="draw the ground plane y = 0")
     ground_color: Colour = Field((0.20, 0.19, 0.17), description="ground colour")
-    ground_grid: float = Field(5.0, ge=0.0, description="spacing of faint ground grid lines; 0 = none")
-    fire_light: float = Field(1.0, ge=0.0, description="strength of the fire's glow on the ground; 0 = none")
+    ground_grid: float = Field(
+        5.0, ge=0.0, description="spacing of faint ground grid lines; 0 = none"
+    )
+    fire_light: float = Field(
+        1.0, ge=0.0, description="strength of the fire's glow on the ground; 0 = none"
+    )
     outline: bool = Field(True, description="draw the domain box outline")
     outline_color: Colour = Field((1.0, 1.0, 1.0), description="outline colour")
     outline_opacity: float = Field(0.15, ge=0.0, le=1.0, description="outline opacity")
@@ -114,7 +124,9 @@ class RenderSettings(_Strict):
     )
     ambient_temperature: float = Field(288.0, gt=0.0, description="T_a, kelvin")
 
-    fps: float | None = Field(None, gt=0.0, description="movie frame rate; None = [scene] fps or 30")
+    fps: float | None = Field(
+        None, gt=0.0, description="movie frame rate; None = [scene] fps or 30"
+    )
     movie_quality: int = Field(8, ge=1, le=10, description="imageio-ffmpeg quality, 10 = best")
 
     @field_validator("ramp")
@@ -123,7 +135,7 @@ class RenderSettings(_Strict):
         if len(ramp) < 2:
             raise ValueError("ramp needs at least two [temperature, r, g, b] stops")
         temps = [s[0] for s in ramp]
-        if any(b <= a for a, b in zip(temps, temps[1:])):
+        if any(b <= a for a, b in itertools.pairwise(temps)):
             raise ValueError("ramp temperatures must be strictly increasing")
         if any(c < 0 for s in ramp for c in s[1:]):
             raise ValueError("ramp colours must be non-negative")

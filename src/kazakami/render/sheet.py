@@ -97,11 +97,13 @@ def contact_sheet(
         union = sorted(set().union(*[set(a) for a in available]))
         numbers = select_frames(items, union, require_listed=False)
     else:
-        numbers = sorted(set(int(f) for f in frames))
+        numbers = sorted({int(f) for f in frames})
     if not numbers:
         raise RenderError(f"--frames {frames!r} selects no frames")
     if len(numbers) * len(runs) > 400:
-        raise RenderError(f"{len(runs)} runs x {len(numbers)} frames is too big for one sheet (max 400 tiles)")
+        raise RenderError(
+            f"{len(runs)} runs x {len(numbers)} frames is too big for one sheet (max 400 tiles)"
+        )
     if all(not (set(numbers) & set(a)) for a in available):
         raise RenderError(f"none of the frames {numbers} exist in any of the runs")
 
@@ -128,7 +130,8 @@ def contact_sheet(
         t = _frame_time(src) if src is not None else None
         draw.text((x, pad), f"frame {n}", fill=_INK, font=title, anchor="ma")
         if t is not None:
-            draw.text((x, pad + int(1.25 * getattr(title, "size", 12))), f"t = {t:.2f} s", fill=_INK, font=small, anchor="ma")
+            draw.text((x, pad + int(1.25 * getattr(title, "size", 12))), f"t = {t:.2f} s",
+                      fill=_INK, font=small, anchor="ma")
 
     jobs = [(r, c) for r in range(len(runs)) for c in range(len(numbers))]
     for r, c in tqdm(jobs, desc="sheet", unit="tile", disable=not progress):
@@ -137,7 +140,8 @@ def contact_sheet(
         y0 = head_h + r * (th + pad)
         if n not in avail:
             draw.rectangle([x0, y0, x0 + tw - 1, y0 + th - 1], fill=_MISSING)
-            draw.text((x0 + tw // 2, y0 + th // 2), f"no frame {n}", fill=_INK, font=small, anchor="mm")
+            draw.text((x0 + tw // 2, y0 + th // 2), f"no frame {n}",
+                      fill=_INK, font=small, anchor="mm")
             continue
         png = info.path / "render" / f"frame_{n:06d}.png"
         reuse = not rerender and settings is None

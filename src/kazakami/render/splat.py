@@ -87,7 +87,7 @@ def _splat_kernel(pos, w_abs, w_emit, temp, origin, inv_vox, nx, ny, nz):
     for p in prange(n):
         for a in range(3):
             u = (pos[p, a] - origin[a]) * inv_vox - 0.5  # in units of voxel centres
-            if not (u == u):  # NaN position: park it; it is still counted
+            if u != u:  # NaN position: park it; it is still counted
                 u = 0.0
             i = int(math.floor(u + 0.5))
             d = u - i
@@ -237,7 +237,9 @@ def _shade_kernel(g, lut, t_min, t_scale, emission, block, origin, voxel, r_lo, 
     hi = np.full((nx, 3), -1, np.int64)
     power = np.zeros((nx, 3))  # emitted radiance summed per x slice
     moment = np.zeros((nx, 3))  # luminance-weighted position sums
-    occ = np.zeros(((nx + block - 1) // block, (ny + block - 1) // block, (nz + block - 1) // block), np.uint8)
+    occ = np.zeros(
+        ((nx + block - 1) // block, (ny + block - 1) // block, (nz + block - 1) // block), np.uint8
+    )
     for i in prange(r_lo[0], r_hi[0]):
         for j in range(r_lo[1], r_hi[1]):
             for k in range(r_lo[2], r_hi[2]):

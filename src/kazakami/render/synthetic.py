@@ -81,7 +81,8 @@ def fireball_frame(
     p = c[owner] + offset * sig[owner, None]
     # Puff centres are hotter than their edges.
     r2 = np.einsum("ij,ij->i", offset, offset)
-    temperature = T_AMBIENT + (t_puff[owner] - T_AMBIENT) * np.exp(-0.06 * r2) * rng.uniform(0.92, 1.08, n)
+    temperature = (T_AMBIENT
+                   + (t_puff[owner] - T_AMBIENT) * np.exp(-0.06 * r2) * rng.uniform(0.92, 1.08, n))
     temperature = np.clip(temperature, T_AMBIENT, T_FLAME).astype(np.float32)
     kind = np.ones(n, np.uint8)
     vel = np.zeros((n, 3), np.float32)
@@ -132,11 +133,20 @@ def write_run(
     (out / "frames").mkdir(parents=True, exist_ok=True)
     (out / "scene.toml").write_text(f'[scene]\nname = "{name}"\nfps = {fps}\n\n{render_toml}')
     for i in range(frames):
-        write_frame(out / "frames" / f"frame_{i:06d}.npz", fireball_frame(i, frames, n, domain, seed))
+        write_frame(out / "frames" / f"frame_{i:06d}.npz",
+                    fireball_frame(i, frames, n, domain, seed))
     return out
 
 
-def ball(centre, radius: float, n: int, temperature: float, kind: int = 1, seed: int = 0, particle_radius: float = 0.3) -> dict:
+def ball(
+    centre,
+    radius: float,
+    n: int,
+    temperature: float,
+    kind: int = 1,
+    seed: int = 0,
+    particle_radius: float = 0.3,
+) -> dict:
     """``n`` particles filling a ball uniformly: dict of ``position`` (n,3),
     ``temperature`` (n,), ``radius`` (n,), ``kind`` (n,).  Combine with
     :func:`frame_of`."""

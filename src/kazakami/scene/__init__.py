@@ -1,6 +1,13 @@
 """Scene files: schema, loading, overrides and the built-in scenes (SPEC §7)."""
 
-from .loader import SceneError, apply_overrides, builtin_names, load_scene, parse_override, validate_scene
+from .loader import (
+    SceneError,
+    apply_overrides,
+    builtin_names,
+    load_scene,
+    parse_override,
+    validate_scene,
+)
 from .schema import FACE_NAMES, PARTNER, SCHEMA_VERSION, Scene
 
 __all__ = [

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import re
 import tomllib
+from collections.abc import Iterable, Mapping
 from importlib import resources
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 import pydantic
 
@@ -61,8 +62,8 @@ def _resolve_source(path_or_name: str | Path) -> tuple[dict, str]:
     if text is None:
         raise SceneError(
             [f"no scene file or built-in scene named {label!r}; built-in scenes: "
-             + ", ".join(builtin_names()) + " (each also as the paper's runs NAME-inflow, NAME-periodic, "
-             "NAME-upwind)"],
+             + ", ".join(builtin_names()) + " (each also as the paper's runs NAME-inflow, "
+             "NAME-periodic, NAME-upwind)"],
             label,
         )
     raw = _parse(text, f"built-in scene {label}")
@@ -128,9 +129,8 @@ def apply_overrides(raw: dict, overrides: Iterable[str] | Mapping[str, Any]) -> 
             else:
                 node = node.setdefault(part, [] if isinstance(nxt, int) else {})
         last = path[-1]
-        if isinstance(last, int):
-            if not isinstance(node, list) or last >= len(node):
-                raise SceneError([f"--set {_dotted(path)}: no entry [{last}]"], "command line")
+        if isinstance(last, int) and (not isinstance(node, list) or last >= len(node)):
+            raise SceneError([f"--set {_dotted(path)}: no entry [{last}]"], "command line")
         node[last] = value
     return raw
 
@@ -181,7 +181,10 @@ def _unknown_key_hint(raw: dict, loc: tuple) -> str:
         ann = field.annotation
         sub = getattr(ann, "__args__", None)
         candidates = [ann, *(sub or [])]
-        model = next((c for c in candidates if isinstance(c, type) and issubclass(c, pydantic.BaseModel)), None)
+        model = next(
+            (c for c in candidates if isinstance(c, type) and issubclass(c, pydantic.BaseModel)),
+            None,
+        )
         if model is None:
             return ""
     return "; valid keys: " + ", ".join(_known_keys(model))

@@ -40,7 +40,8 @@ def at_resolution(scene: Scene, f: float) -> Scene:
                   for e in scene.explosion]
     note = f"resolution {f:g}: air and flame mass x{heavier:g}, flame counts x{f ** 3:g}"
     info = scene.scene.model_copy(update={
-        "description": f"{scene.scene.description} [{note}]" if scene.scene.description else f"[{note}]"})
+        "description": (f"{scene.scene.description} [{note}]" if scene.scene.description
+                        else f"[{note}]")})
     return scene.model_copy(update={
         "scene": info,
         "air": scene.air.model_copy(update={"mass": scene.air.mass * heavier}),

@@ -6,7 +6,7 @@ reference for scene keys. Unknown keys and bad values are errors that name the k
 
 from __future__ import annotations
 
-from typing import Annotated, Literal, Optional
+from typing import Annotated, Literal
 
 from pydantic import (
     BaseModel,
@@ -109,7 +109,7 @@ class Face(_Table):
     """One face entry: `"wall"`, `"outflow"`, `"periodic"` or a table with an inflow rule."""
 
     type: Literal["wall", "outflow", "periodic"]
-    inflow: Optional[Literal["fixed", "upwind"]] = None
+    inflow: Literal["fixed", "upwind"] | None = None
 
     @model_validator(mode="after")
     def _inflow_fits_type(self):
@@ -164,9 +164,9 @@ class Upwind(_Table):
     c_dens: Positive = 1.2  # ... with number density below c_dens rho_0
     v_min: NonNegative = 1.0  # ... moving inward faster than v_min
     # exclusion radius in units of 2 r c_dis; default 1 for "paper", 0.95 for "smoothed"
-    exclusion: Optional[Annotated[float, Field(gt=0, le=2)]] = None
+    exclusion: Annotated[float, Field(gt=0, le=2)] | None = None
     # count ceiling in units of N_air_init; default 1 for "paper", 1.1 for "smoothed"
-    cap: Optional[Annotated[float, Field(ge=1, le=1.5)]] = None
+    cap: Annotated[float, Field(ge=1, le=1.5)] | None = None
 
     @property
     def exclusion_factor(self) -> float:
@@ -194,12 +194,12 @@ class Boundary(_Table):
     model_config = ConfigDict(extra="forbid", populate_by_name=True, validate_default=True)
 
     setting: Literal["inflow", "periodic", "upwind"] = "upwind"
-    x_minus: Optional[FaceEntry] = Field(None, alias="x-")
-    x_plus: Optional[FaceEntry] = Field(None, alias="x+")
-    y_minus: Optional[FaceEntry] = Field(None, alias="y-")
-    y_plus: Optional[FaceEntry] = Field(None, alias="y+")
-    z_minus: Optional[FaceEntry] = Field(None, alias="z-")
-    z_plus: Optional[FaceEntry] = Field(None, alias="z+")
+    x_minus: FaceEntry | None = Field(None, alias="x-")
+    x_plus: FaceEntry | None = Field(None, alias="x+")
+    y_minus: FaceEntry | None = Field(None, alias="y-")
+    y_plus: FaceEntry | None = Field(None, alias="y+")
+    z_minus: FaceEntry | None = Field(None, alias="z-")
+    z_plus: FaceEntry | None = Field(None, alias="z+")
     upwind: Upwind = Upwind()
     inflow: FixedInflow = FixedInflow()
 
@@ -274,7 +274,8 @@ class Scene(_Table):
         d = self.model_dump(mode="json", by_alias=True, exclude_none=True)
         faces = {}
         for name, rule in self.boundary.faces.items():
-            faces[name] = rule.type if rule.inflow is None else {"type": rule.type, "inflow": rule.inflow}
+            faces[name] = (rule.type if rule.inflow is None
+                           else {"type": rule.type, "inflow": rule.inflow})
         upwind = self.boundary.upwind  # the variant's defaults, resolved
         d["boundary"] = {"setting": self.boundary.setting, **faces,
                          "upwind": d["boundary"]["upwind"] | {"exclusion": upwind.exclusion_factor,

@@ -50,8 +50,16 @@ from . import cache as _cache
 from .engine import FireParams, Relaxer, RelaxResult
 from .packing import start_positions
 
-__all__ = ["SettleResult", "settle_atmosphere", "pair_pass_accelerations", "open_faces",
-           "default_cache_dir", "FireParams", "Relaxer", "RelaxResult"]
+__all__ = [
+    "FireParams",
+    "RelaxResult",
+    "Relaxer",
+    "SettleResult",
+    "default_cache_dir",
+    "open_faces",
+    "pair_pass_accelerations",
+    "settle_atmosphere",
+]
 
 #: Bump when the algorithm changes what it returns for the same inputs (invalidates caches).
 ALGORITHM_VERSION = 1

@@ -9,6 +9,7 @@ whose stored inputs differ from the request is ignored and recomputed.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -65,8 +66,6 @@ def save(path: Path, inputs: dict, **arrays) -> None:
             np.savez(fh, inputs=np.array(json.dumps(inputs, sort_keys=True)), **arrays)
         os.replace(tmp, path)
     except BaseException:
-        try:
+        with contextlib.suppress(OSError):
             os.unlink(tmp)
-        except OSError:
-            pass
         raise

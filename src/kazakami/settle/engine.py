@@ -111,7 +111,9 @@ class Relaxer:
             cand_src = np.concatenate([base, src])
             cand_shift = np.concatenate([np.zeros((len(x), 3)), shift])
             new_src, new_shift = [src], [shift]
-            for side, sel in ((1.0, cand_pos[:, axis] < reach), (-1.0, cand_pos[:, axis] >= L - reach)):
+            for side, sel in (
+                (1.0, cand_pos[:, axis] < reach), (-1.0, cand_pos[:, axis] >= L - reach)
+            ):
                 sh = cand_shift[sel].copy()
                 sh[:, axis] += side * L
                 new_src.append(cand_src[sel])

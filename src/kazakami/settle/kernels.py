@@ -53,7 +53,8 @@ def neighbour_table(pos, n_move, origin, h, dims, start, items, rc2, nbr, cnt):
         for ax in range(max(cx - reach, 0), min(cx + reach, dims[0] - 1) + 1):
             for ay in range(max(cy - reach, 0), min(cy + reach, dims[1] - 1) + 1):
                 row = (ax * dims[1] + ay) * dims[2]
-                for t in range(start[row + max(cz - reach, 0)], start[row + min(cz + reach, dims[2] - 1) + 1]):
+                for t in range(start[row + max(cz - reach, 0)],
+                               start[row + min(cz + reach, dims[2] - 1) + 1]):
                     j = items[t]
                     if j == i:
                         continue
