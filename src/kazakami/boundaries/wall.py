@@ -27,5 +27,8 @@ class WallSafety(BoundaryRule):
             p.position[crossed, axis] = 0.0 if face % 2 == 0 else ctx.box[axis]
             v = p.velocity[crossed, axis]
             outward = v < 0.0 if face % 2 == 0 else v > 0.0
-            p.velocity[crossed, axis] = np.where(outward, -v, v)
+            new = np.where(outward, -v, v)
+            p.velocity[crossed, axis] = new
+            inward = 1.0 if face % 2 == 0 else -1.0
+            ctx.events.wall_impulse += inward * float(np.sum(p.mass[crossed] * (new - v)))
             ctx.events.wall_corrections += len(crossed)
