@@ -143,7 +143,7 @@ def test_resume_gives_identical_frames(tmp_path):
 def test_log_columns_and_counts(tmp_path):
     log = read_log(_run(tmp_path, "log") / "log.csv")
     for c in ["step", "time", "dt", "wall_time", "n_air", "n_flame", "n_wall", "n_pending",
-              "wall_corrections", "wall_impulse", "v_max", "kinetic_energy"] + [
+              "wall_corrections", "wall_impulse_y", "v_max", "kinetic_energy"] + [
               f"{e}_{f}" for e in ("outflow", "inflow") for f in FACES]:
         assert c in log
     # flames due by the start of the last step: 300 over the demo's 1.5 s emission window

@@ -26,6 +26,8 @@ FIELDS = {
     "id": (np.int64, ()),
     "pending": (np.bool_, ()),
     "inflow_face": (np.int8, ()),  # face a pending inflow particle enters through
+    "heat_rate": (np.float64, ()),  # K/s of an igniting flame still heating up (0: none)
+    "heat_target": (np.float64, ()),  # the temperature it heats up to
 }
 
 
@@ -41,7 +43,7 @@ def _gather(a, order, scratch):
 
 @njit(cache=True)
 def _compact(position, velocity, temperature, mass, radius, kind, id_, pending, inflow_face,
-             keep, first):
+             heat_rate, heat_target, keep, first):
     """Row `first + i` becomes row `first + keep[i]` of every field (`keep` ascending), in
     place: one serial pass, rows are read before they are overwritten. Measured 4x faster than
     a parallel gather per field, which reads and writes every array twice."""
@@ -60,6 +62,8 @@ def _compact(position, velocity, temperature, mass, radius, kind, id_, pending, 
         id_[dst] = id_[src]
         pending[dst] = pending[src]
         inflow_face[dst] = inflow_face[src]
+        heat_rate[dst] = heat_rate[src]
+        heat_target[dst] = heat_target[src]
 
 
 @njit(cache=True)
@@ -160,7 +164,8 @@ class Particles:
         self.reserve(self.n + m)
         rows = slice(self.n, self.n + m)
         values = dict(position=position, velocity=velocity, temperature=temperature, mass=mass,
-                      radius=radius, kind=kind, pending=pending, inflow_face=inflow_face)
+                      radius=radius, kind=kind, pending=pending, inflow_face=inflow_face,
+                      heat_rate=0.0, heat_target=0.0)
         for name, v in values.items():
             self._data[name][rows] = v
         self._data["id"][rows] = np.arange(self.next_id, self.next_id + m)
@@ -208,7 +213,8 @@ class Particles:
         n = len(state["id"])
         p = cls(capacity=max(1024, int(n * 1.25)), max_capacity=max_capacity)
         for name in FIELDS:
-            p._data[name][:n] = state[name]
+            if name in state:  # checkpoints older than a field hold none of it: zeros
+                p._data[name][:n] = state[name]
         p.n = n
         p.next_id = int(state["next_id"])
         return p

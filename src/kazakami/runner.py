@@ -57,7 +57,8 @@ def _log_row(sim, rec, wall_time: float) -> dict:
     row = {"step": rec.step, "time": rec.time, "dt": rec.dt, "dt_limit": rec.dt_limit,
            "wall_time": round(wall_time, 4), **rec.counts,
            "wall_corrections": rec.events.wall_corrections,
-           "wall_impulse": rec.events.wall_impulse, "v_max": rec.v_max,
+           **{f"wall_impulse_{a}": rec.wall_impulse[k] for k, a in enumerate("xyz")},
+           "v_max": rec.v_max,
            "kinetic_energy": rec.kinetic_energy}
     for i, f in enumerate(FACE_NAMES):
         row[f"outflow_{f}"] = int(rec.events.outflow[i])

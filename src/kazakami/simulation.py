@@ -6,8 +6,9 @@ One step (DESIGN "One step, as a recipe"):
 3. bin       sort particles into cell order (both grids of `kazakami.neighbors`)
 4. pair pass repulsion, viscosity, conduction, density, stiffness, averaged velocity (§3)
 5. particle  buoyancy and radiation, no neighbours (eq. 10, 12)
-6. dt        the four limits of SPEC §3, clipped to the next frame time
-7. integrate semi-implicit Euler; pending inflow particles coast and complete (§4.4)
+6. dt        the limits of SPEC §3 and the wall limit, clipped to the next frame time
+7. integrate igniting flames heat up; semi-implicit Euler; pending inflow particles coast
+             and complete (§4.4)
 8. boundary  each rule in order: wall safety, outflow / periodic, fixed inflow, upwind (§4, §5)
 """
 
@@ -24,7 +25,7 @@ from .lattice import lattice_for
 from .neighbors import bin_particles
 from .particles import AIR, WALL, Particles
 from .physics.pair_pass import PairResult, pair_pass
-from .physics.particle_pass import add_particle_terms, update_radii
+from .physics.particle_pass import add_ignition_heating, add_particle_terms, update_radii
 from .physics.terms import WEIGHTS
 from .scene.schema import Scene
 from .timestep import clip_to_frame, integrate, step_limits
@@ -45,6 +46,7 @@ class StepRecord:
     counts: dict = field(default_factory=dict)  # n_air, n_flame, n_wall, n_pending after it
     v_max: float = 0.0
     kinetic_energy: float = 0.0
+    wall_impulse: tuple = (0.0, 0.0, 0.0)  # the walls' push on the gas over the step, x y z
 
 
 @dataclass
@@ -144,12 +146,15 @@ class Simulation:
         self._update_radii()
         self._bin_and_pair_pass()
         acc, tdot = self._particle_terms()
-        limits = step_limits(p, acc, self.pair.stiffness[: p.n], self.r_air, t)
+        n_pass = p.n  # rows of this step's pair pass (the boundaries add and delete after it)
+        limits = step_limits(p, acc, self.pair.stiffness[: p.n], self.r_air, t, self.box,
+                             self.open_face)
         dt, dt_limit = limits.binding()
         next_frame = (self.frame_index + 1) / self.scene.scene.fps
         dt, frame_due = clip_to_frame(self.time, dt, next_frame)
         if frame_due:
             dt_limit = "frame"
+        add_ignition_heating(p.temperature, p.heat_rate, p.heat_target, tdot, p.n, dt)
         integrate(p.position, p.velocity, p.temperature, acc, tdot, p.kind, p.pending, p.n, dt,
                   self.T_a)
         complete_inflow(p, self.box)
@@ -161,8 +166,10 @@ class Simulation:
         else:
             self.time += dt
         counts, v_max, energy = p.census()
+        impulse = self.pair.wall_force[:n_pass].sum(axis=0) * dt
         return StepRecord(self.step_index, self.time, dt, dt_limit, events, frame_due,
-                          counts=counts, v_max=v_max, kinetic_energy=energy)
+                          counts=counts, v_max=v_max, kinetic_energy=energy,
+                          wall_impulse=tuple(map(float, impulse)))
 
     def _emit(self) -> None:
         for source in self.sources:

@@ -25,7 +25,6 @@ class StepEvents:
     outflow: np.ndarray = field(default_factory=lambda: np.zeros(6, np.int64))
     inflow: np.ndarray = field(default_factory=lambda: np.zeros(6, np.int64))
     wall_corrections: int = 0
-    wall_impulse: float = 0.0  # momentum the wall-safety rule gave the gas along inward normals
 
 
 @njit(parallel=True, cache=True)

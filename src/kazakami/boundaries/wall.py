@@ -1,13 +1,20 @@
-"""Wall faces (§4.5): one layer of wall particles on the face (placed by `kazakami.lattice`).
+"""Wall faces (§4.5): one layer of wall particles on the face (placed by `kazakami.lattice`),
+and the wall support of the pair pass (`physics.terms.wall_support`), which pushes a particle
+back harder the closer it comes to the plane, with the step's wall limit (`timestep`) that
+keeps it from jumping across in one step.
 
-**[choice, safety]** A fluid particle that still crosses a wall plane is put back on it and its
-normal velocity reflected; these events are counted as `wall_corrections` in the log.
+**[choice, safety]** Should a fluid particle still end a step beyond a wall plane, it is put
+back inside at its mirror position (`d_b -> -d_b`) with its velocity unchanged: the rule moves
+particles but adds no momentum (an elastic reflection here pumped momentum into the gas, half
+the upward momentum of a blast). These events are counted as `wall_corrections` in the log;
+the wall support keeps them at zero in the built-in scenes (docs/model.md).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..physics.terms import WALL_GAP_MIN
 from .base import WALL, BoundaryRule, StepContext
 from .faces import signed_distance
 
@@ -21,14 +28,10 @@ class WallSafety(BoundaryRule):
         rows = ctx.outside[p.kind[ctx.outside] != WALL]
         for face in self.faces:
             axis = face // 2
-            crossed = rows[signed_distance(p.position[rows], face, ctx.box) < 0.0]
-            if len(crossed) == 0:
+            d_b = signed_distance(p.position[rows], face, ctx.box)
+            crossed = d_b < 0.0
+            if not crossed.any():
                 continue
-            p.position[crossed, axis] = 0.0 if face % 2 == 0 else ctx.box[axis]
-            v = p.velocity[crossed, axis]
-            outward = v < 0.0 if face % 2 == 0 else v > 0.0
-            new = np.where(outward, -v, v)
-            p.velocity[crossed, axis] = new
-            inward = 1.0 if face % 2 == 0 else -1.0
-            ctx.events.wall_impulse += inward * float(np.sum(p.mass[crossed] * (new - v)))
-            ctx.events.wall_corrections += len(crossed)
+            back = np.maximum(-d_b[crossed], WALL_GAP_MIN * p.radius[rows[crossed]])
+            p.position[rows[crossed], axis] = back if face % 2 == 0 else ctx.box[axis] - back
+            ctx.events.wall_corrections += int(np.count_nonzero(crossed))

@@ -11,7 +11,8 @@ COLUMNS = (
     ["step", "time", "dt", "dt_limit", "wall_time", "n_air", "n_flame", "n_wall", "n_pending"]
     + [f"outflow_{f}" for f in FACE_NAMES]
     + [f"inflow_{f}" for f in FACE_NAMES]
-    + ["wall_corrections", "wall_impulse", "v_max", "kinetic_energy"]
+    + ["wall_corrections", "wall_impulse_x", "wall_impulse_y", "wall_impulse_z", "v_max",
+       "kinetic_energy"]
 )
 
 

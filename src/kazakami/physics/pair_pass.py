@@ -7,15 +7,18 @@ the virtual neighbours of the open faces, the terms of `kazakami.physics.terms`:
 - `tdot`: conduction (eq. 11), fluid neighbours only (walls and virtual ones conduct nothing);
 - `density`: number density `rho_i = sum_j w_ij` (virtual neighbours included), for §5;
 - `stiffness`: `K_i = sum_j c_int |dw/dd|`, for the stiffness limit of the step (SPEC §3);
-- `u_avg`: neighbour-averaged velocity, weights `w_ij`, itself with weight 1 (SPEC §5 (b)).
+- `u_avg`: neighbour-averaged velocity, weights `w_ij`, itself with weight 1 (SPEC §5 (b));
+- `wall_force`: the force of the walls (wall neighbours and the wall support) on the particle,
+  for the log's wall impulse.
 
 Wall and pending inflow particles receive nothing (they are moved by rules, not forces), but they
 are neighbours of the fluid like any other particle.
 
 **Open-face support** (§4.5, SPEC §5 [choice, continuity]): a fluid particle at signed distance
 `d_b` from an open face sees one virtual neighbour at `min(d_b, 0) - 2 r_i c_dis`, with its own
-radius, velocity and temperature. The kernel knows which faces are open, never which rule
-a face carries.
+radius, velocity and temperature. **Wall support** ([choice]): a fluid particle closer than its
+radius to a wall plane is pushed back by its mirror image (`terms.wall_support`). The kernel
+knows which faces are open and which are walls, never which rule an open face carries.
 """
 
 from __future__ import annotations
@@ -27,14 +30,22 @@ from numba import njit, prange
 
 from ..neighbors import CellGrid, cell_coord
 from ..particles import WALL
-from .terms import conduction, open_face_support, repulsion, viscous_sum, weight, weight_slope
+from .terms import (
+    conduction,
+    open_face_support,
+    repulsion,
+    viscous_sum,
+    wall_support,
+    weight,
+    weight_slope,
+)
 
 
 @njit(parallel=True, cache=True)
 def _pair_pass(pos, vel, temp, mass, radius, kind, pending, n,
                origin, h, dims, start, H, cdims, cstart, r_small_max, r_large_max, has_large,
                box, open_face, c_dis, c_int, c_vis, c_con, wkind,
-               acc, tdot, density, stiffness, u_avg):
+               acc, tdot, density, stiffness, u_avg, wall_force):
     for i in prange(n):
         if kind[i] == WALL or pending[i]:
             acc[i, 0] = 0.0
@@ -46,6 +57,9 @@ def _pair_pass(pos, vel, temp, mass, radius, kind, pending, n,
             u_avg[i, 0] = vel[i, 0]
             u_avg[i, 1] = vel[i, 1]
             u_avg[i, 2] = vel[i, 2]
+            wall_force[i, 0] = 0.0
+            wall_force[i, 1] = 0.0
+            wall_force[i, 2] = 0.0
             continue
         xi = pos[i, 0]
         yi = pos[i, 1]
@@ -64,6 +78,12 @@ def _pair_pass(pos, vel, temp, mass, radius, kind, pending, n,
         wsum = 0.0
         K = 0.0
         dT = 0.0
+        wfx = 0.0  # repulsion and viscous sums of the wall neighbours alone
+        wfy = 0.0
+        wfz = 0.0
+        wvx = 0.0
+        wvy = 0.0
+        wvz = 0.0
         sx = uix  # neighbour-weighted velocity sums, itself with weight 1
         sy = uiy
         sz = uiz
@@ -115,11 +135,25 @@ def _pair_pass(pos, vel, temp, mass, radius, kind, pending, n,
                         K += c_int * weight_slope(d, R, wkind)
                         if kind[j] != WALL:
                             dT += conduction(c_con, w, temp[j] - Ti)
+                        else:
+                            if d > 0.0:
+                                wfx += f * dx
+                                wfy += f * dy
+                                wfz += f * dz
+                            wvx -= w * uix
+                            wvy -= w * uiy
+                            wvz -= w * uiz
         # virtual neighbours of the open faces (§4.5): they move with i, so no viscous drag
         vfx, vfy, vfz, vw, vK = open_face_support(pos, i, ri, box, open_face, c_dis, c_int, wkind)
         fx += vfx
         fy += vfy
         fz += vfz
+        # mirror images across the wall faces: a push that holds at any pressure
+        mfx, mfy, mfz, mK = wall_support(pos, i, ri, box, open_face, c_int)
+        fx += mfx
+        fy += mfy
+        fz += mfz
+        K += mK
         sx += vw * uix
         sy += vw * uiy
         sz += vw * uiz
@@ -130,6 +164,12 @@ def _pair_pass(pos, vel, temp, mass, radius, kind, pending, n,
             fx += c_vis * vx / wsum
             fy += c_vis * vy / wsum
             fz += c_vis * vz / wsum
+            wfx += c_vis * wvx / wsum
+            wfy += c_vis * wvy / wsum
+            wfz += c_vis * wvz / wsum
+        wall_force[i, 0] = wfx + mfx
+        wall_force[i, 1] = wfy + mfy
+        wall_force[i, 2] = wfz + mfz
         acc[i, 0] = fx * inv_m
         acc[i, 1] = fy * inv_m
         acc[i, 2] = fz * inv_m
@@ -154,6 +194,7 @@ class PairResult:
         self.density = np.zeros(capacity)
         self.stiffness = np.zeros(capacity)
         self.u_avg = np.zeros((capacity, 3))
+        self.wall_force = np.zeros((capacity, 3))  # force of the walls on each particle
 
     @property
     def capacity(self) -> int:
@@ -170,5 +211,5 @@ def pair_pass(p, grid: CellGrid, box, open_face, c_dis, c_int, c_vis, c_con, wki
                grid.r_small_max, grid.r_large_max, grid.has_large,
                np.asarray(box, np.float64), np.asarray(open_face, np.bool_),
                float(c_dis), float(c_int), float(c_vis), float(c_con), int(wkind),
-               out.acc, out.tdot, out.density, out.stiffness, out.u_avg)
+               out.acc, out.tdot, out.density, out.stiffness, out.u_avg, out.wall_force)
     return out

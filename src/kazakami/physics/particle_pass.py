@@ -1,13 +1,13 @@
 """Per-particle stages of the step (no neighbours): radii from temperature before binning,
-buoyancy and radiation after the pair pass. One parallel loop each, over the terms of
-`kazakami.physics.terms`."""
+buoyancy and radiation after the pair pass, the heating of igniting flames once the step's
+length is known. One parallel loop each, over the terms of `kazakami.physics.terms`."""
 
 from __future__ import annotations
 
 from numba import njit, prange
 
 from ..particles import WALL
-from .terms import buoyancy, radiation, radius_from_temperature
+from .terms import buoyancy, ignition_heating, radiation, radius_from_temperature
 
 
 @njit(parallel=True, cache=True)
@@ -29,3 +29,16 @@ def add_particle_terms(temperature, kind, pending, n, acc, tdot, c_buo, gravity,
         T = temperature[i]
         acc[i, 1] += buoyancy(T, c_buo, gravity, T_a)
         tdot[i] += radiation(T, c_rad, T_a, T_max)
+
+
+@njit(parallel=True, cache=True)
+def add_ignition_heating(temperature, heat_rate, heat_target, tdot, n, dt):
+    """Add the heating of igniting flames to `tdot` for a step of `dt`; a flame that has reached
+    its target stops heating (its `heat_rate` is set to 0)."""
+    for i in prange(n):
+        if heat_rate[i] > 0.0:
+            if temperature[i] >= heat_target[i]:
+                heat_rate[i] = 0.0
+            else:
+                tdot[i] += ignition_heating(temperature[i], heat_rate[i], heat_target[i],
+                                            tdot[i], dt)

@@ -95,6 +95,47 @@ def open_face_support(pos, i, r, box, open_face, c_dis, c_int, wkind):
     return fx, fy, fz, wsum, K
 
 
+WALL_GAP_MIN = 1e-3  # the wall support's distance floor, in radii (keeps the force finite)
+
+
+@njit(inline="always", cache=True)
+def wall_support(pos, i, r, box, open_face, c_int):
+    """The mirror neighbours of the wall faces (kazakami's [choice, wall support]).
+
+    A fluid particle `i` (radius `r`) closer than `r` to a wall plane, at signed distance
+    `d_b`, sees its mirror image across the plane (at `2 d_b`, its own radius) with the MPS
+    weight `w = 2r / (2 d_b) - 1 = r / d_b - 1`: a push `c_int w` along the inward normal that
+    is zero at `d_b = r` and grows without bound as `d_b -> 0`, so no finite pressure presses a
+    particle through the plane (the one layer of wall particles of §4.5 has holes between its
+    particles). It depends on position only (conservative) and exchanges no momentum or heat
+    otherwise. Returns (fx, fy, fz, K), with `K = c_int r / d_b^2` its stiffness (the image
+    moves with `i`). Wall faces are the faces that are not open."""
+    fx = 0.0
+    fy = 0.0
+    fz = 0.0
+    K = 0.0
+    for face in range(6):
+        if open_face[face]:
+            continue
+        axis = face // 2
+        lower = face % 2 == 0
+        d_b = pos[i, axis] if lower else box[axis] - pos[i, axis]
+        if d_b >= r:
+            continue
+        d_b = max(d_b, WALL_GAP_MIN * r)
+        f = c_int * (r / d_b - 1.0)
+        if not lower:
+            f = -f
+        if axis == 0:
+            fx += f
+        elif axis == 1:
+            fy += f
+        else:
+            fz += f
+        K += c_int * r / (d_b * d_b)
+    return fx, fy, fz, K
+
+
 @njit(inline="always", cache=True)
 def buoyancy(temperature, c_buo, gravity, T_a):
     """Buoyant acceleration (eq. 10), along +y: `c_buo g (T - T_a) / T_a` (force / m)."""
@@ -106,6 +147,13 @@ def radiation(temperature, c_rad, T_a, T_max):
     """Radiative cooling (eq. 12): `dT/dt = -c_rad ((T - T_a) / (T_max - T_a))^4` for T > T_a."""
     theta = max(temperature - T_a, 0.0) / (T_max - T_a)
     return -c_rad * theta**4
+
+
+@njit(inline="always", cache=True)
+def ignition_heating(temperature, rate, target, tdot, dt):
+    """Heating of an igniting flame ([choice], `kazakami.explosions`): `rate` K/s on top of the
+    other terms `tdot`, but no more than lands the step exactly on `target`."""
+    return max(min(rate, (target - temperature) / dt - tdot), 0.0)
 
 
 def radiation_exact(T0, t, c_rad, T_a, T_max):

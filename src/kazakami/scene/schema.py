@@ -103,6 +103,7 @@ class Time(_Table):
     cfl: Positive = 0.5  # dt <= cfl r_air / v_max
     c_acc: Positive = 0.5  # dt <= c_acc sqrt(r_air / a_max)
     c_stiff: Positive = 1.0  # dt <= c_stiff min sqrt(m / K)
+    c_wall: Annotated[float, Field(gt=0, lt=1)] = 0.5  # dt <= c_wall d_b / u_n toward a wall
 
 
 class Face(_Table):
@@ -226,9 +227,13 @@ class Boundary(_Table):
 
 
 class Explosion(_Table):
-    """`[[explosion]]`: a flame source (§6) emitting uniformly in a ball over time."""
+    """`[[explosion]]`: a flame source (§6) making `count` flames at a uniform rate over time
+    (`kazakami.explosions`)."""
 
     position: Vec3  # centre of the emission ball
+    mode: Literal["ignite", "insert"] = "ignite"  # turn the nearest air into flames, or add
+    #                                                flames at random points of the ball
+    ignition_time: NonNegative = 0.05  # "ignite": seconds a new flame takes to heat up
     radius: Positive = 1.0
     start: NonNegative = 0.0
     duration: Positive = 1.0

@@ -62,7 +62,7 @@ __all__ = [
 ]
 
 #: Bump when the algorithm changes what it returns for the same inputs (invalidates caches).
-ALGORITHM_VERSION = 1
+ALGORITHM_VERSION = 2  # 2: the wall support acts in the settle
 #: Separates the settle's random stream from the other uses of the scene seed.
 SEED_STREAM = 0x5E771E
 

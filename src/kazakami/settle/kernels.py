@@ -19,7 +19,7 @@ import math
 
 from numba import njit, prange
 
-from ..physics.terms import open_face_support, repulsion, weight
+from ..physics.terms import open_face_support, repulsion, wall_support, weight
 
 BLOCK = 4096  # rows per partial sum
 
@@ -96,10 +96,8 @@ def _acceleration(pos, i, nbr, cnt, R, c_int, c_dis, wkind, box, open_face):
             fy += f * dy
             fz += f * dz
     vfx, vfy, vfz, _, _ = open_face_support(pos, i, r, box, open_face, c_dis, c_int, wkind)
-    fx += vfx
-    fy += vfy
-    fz += vfz
-    return fx, fy, fz
+    mfx, mfy, mfz, _ = wall_support(pos, i, r, box, open_face, c_int)
+    return fx + vfx + mfx, fy + vfy + mfy, fz + vfz + mfz
 
 
 @njit(parallel=True, cache=True)
