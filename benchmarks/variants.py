@@ -102,7 +102,8 @@ def main(argv=None) -> int:
     for rm in cmp.runs:
         s, x = log_stats(rm.path), extra_stats(rm.path)
         air = s["air0"]
-        limits = ", ".join(f"{k} {v}" for k, v in sorted(x["limits"].items(), key=lambda kv: -kv[1]))
+        counts = sorted(x["limits"].items(), key=lambda kv: -kv[1])
+        limits = ", ".join(f"{k} {v}" for k, v in counts)
         outs = ", ".join(f"{100 * s['outflow'][f] / air:.1f}" for f in SIDES)
         print(f"| {rm.label} | {s['steps']} ({limits}) | {x['mean_dt_ms']:.2f} | "
               f"{s['v_max']:.1f} / {x['v_during']:.1f} / {x['v_after']:.1f} | "
