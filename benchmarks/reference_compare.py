@@ -94,13 +94,12 @@ def check_forces(sim, params) -> dict:
                                         / np.abs(ref["stiffness"]).max())
     err["u_avg_rel_global"] = float(np.abs(sim.pair.u_avg[:n] - ref["u_avg"]).max()
                                     / max(np.abs(ref["u_avg"]).max(), 1e-300))
-    # the five step limits from each side's own forces
+    # the four step limits from each side's own forces
     from kazakami.timestep import step_limits
 
-    dt_k, lim_k = step_limits(p, acc, sim.pair.stiffness[:n], sim.r_air, sim.scene.time,
-                              sim.box, sim.open_face).binding()
+    dt_k, lim_k = step_limits(p, acc, sim.pair.stiffness[:n], sim.r_air, sim.scene.time).binding()
     dt_r, lim_r = rs.step_limits(p.velocity, ref["acc"], p.mass, ref["stiffness"], p.kind,
-                                 p.pending, params, p.position, p.radius, sim.box, sim.open_face)
+                                 p.pending, params)
     err["dt_kazakami"], err["dt_limit_kazakami"] = dt_k, lim_k
     err["dt_reference"], err["dt_limit_reference"] = dt_r, lim_r
     err["dt_rel"] = abs(dt_k - dt_r) / dt_k

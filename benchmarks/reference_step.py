@@ -44,7 +44,6 @@ from scipy.spatial import cKDTree
 
 WALL = 2  # kazakami.particles: AIR, FLAME, WALL = 0, 1, 2
 SMALL_RADIUS_FACTOR = 1.1  # as kazakami.simulation: r <= 1.1 r_air shares the small tree
-WALL_GAP_MIN = 1e-3  # as kazakami.physics.terms: the wall support's distance floor, in radii
 
 
 @dataclass
@@ -67,7 +66,6 @@ class ReferenceParams:
     cfl: float = 0.5
     c_acc: float = 0.5
     c_stiff: float = 1.0
-    c_wall: float = 0.5
 
     @classmethod
     def from_scene(cls, scene) -> ReferenceParams:
@@ -77,7 +75,7 @@ class ReferenceParams:
         return cls(c_dis=a.spacing_factor, c_int=m.c_int, c_vis=m.c_vis, c_con=m.c_con,
                    weight=m.weight, c_buo=m.c_buo, gravity=m.gravity, T_a=a.temperature,
                    c_rad=m.c_rad, T_max=T_max, k=m.k, r_air=r_air, dt_max=t.dt_max, cfl=t.cfl,
-                   c_acc=t.c_acc, c_stiff=t.c_stiff, c_wall=t.c_wall)
+                   c_acc=t.c_acc, c_stiff=t.c_stiff)
 
     @classmethod
     def coerce(cls, params) -> ReferenceParams:
@@ -219,19 +217,6 @@ def reference_pair_terms(positions, velocities, temperature, radius, mass, kind,
         ff[:, axis] += push if lower else -push
         vw += wv
         vK += np.where(inside, c_int * sv, 0.0)
-    # the wall support: a mirror image across each wall plane within r, MPS weight r/d_b - 1
-    wall_push = np.zeros(len(rows))
-    for face in range(6):
-        if open_face[face]:
-            continue
-        axis, lower = face // 2, face % 2 == 0
-        d_b = pos[rows, axis] if lower else box[axis] - pos[rows, axis]
-        near = d_b < r
-        gap = np.maximum(d_b, WALL_GAP_MIN * r)
-        push = np.where(near, c_int * (r / gap - 1.0), 0.0)
-        ff[:, axis] += push if lower else -push
-        vK += np.where(near, c_int * r / gap**2, 0.0)
-        wall_push += push
     fx[rows] += ff[:, 0]
     fy[rows] += ff[:, 1]
     fz[rows] += ff[:, 2]
@@ -266,7 +251,7 @@ def reference_pair_terms(positions, velocities, temperature, radius, mass, kind,
                "n_pairs": len(i), "n_candidates": len(pairs)}
     if scales:
         acc_scale = np.zeros(n)
-        acc_scale[rows] = (f_abs[rows] + c_int * vw + wall_push
+        acc_scale[rows] = (f_abs[rows] + c_int * vw
                            + np.where(has, c_vis * v_abs[rows] / safe, 0.0)) * inv_m
         out["acc_scale"] = acc_scale
         tdot_sc = np.zeros(n)
@@ -312,9 +297,8 @@ def reference_forces(positions, velocities, temperature, radius, mass, kind, box
     return out
 
 
-def step_limits(velocity, acc, mass, stiffness, kind, pending, params, position, radius, box,
-                open_face) -> tuple[float, str]:
-    """The five limits of the adaptive step (kazakami.timestep): (dt, binding limit)."""
+def step_limits(velocity, acc, mass, stiffness, kind, pending, params) -> tuple[float, str]:
+    """The four limits of the adaptive step (kazakami.timestep): (dt, binding limit)."""
     prm = ReferenceParams.coerce(params)
     fluid = kind != WALL
     active = fluid & ~pending
@@ -327,21 +311,30 @@ def step_limits(velocity, acc, mass, stiffness, kind, pending, params, position,
         "speed": prm.cfl * prm.r_air / v_max if v_max > 0 else math.inf,
         "acceleration": prm.c_acc * math.sqrt(prm.r_air / a_max) if a_max > 0 else math.inf,
         "stiffness": prm.c_stiff * math.sqrt(mk) if math.isfinite(mk) else math.inf,
-        "wall": math.inf,
     }
-    for face in range(6):  # time to the wall plane of the particles moving toward it
+    name = min(limits, key=limits.get)
+    return limits[name], name
+
+
+def wall_support(s: dict, active, box, open_face, c_int: float, dt: float) -> None:
+    """The implicit wall support of kazakami.timestep.integrate, in place: along each wall
+    face's normal, a step that would end within r of the plane ends where
+    `y = y0 + (c_int dt^2 / m)(r / y - 1)` instead (the root in (0, r) of the quadratic)."""
+    rows = np.flatnonzero(active)
+    for face in range(6):
         if open_face[face]:
             continue
         axis, lower = face // 2, face % 2 == 0
-        d_b = position[active, axis] if lower else box[axis] - position[active, axis]
-        u_n = -velocity[active, axis] if lower else velocity[active, axis]
-        gap = np.maximum(d_b, WALL_GAP_MIN * radius[active])
-        toward = u_n > 0.0
-        if toward.any():
-            limits["wall"] = min(limits["wall"], prm.c_wall * float((gap[toward]
-                                                                    / u_n[toward]).min()))
-    name = min(limits, key=limits.get)
-    return limits[name], name
+        plane, inward = (0.0, 1.0) if lower else (box[axis], -1.0)
+        y0 = inward * (s["position"][rows, axis] - plane)
+        r = s["radius"][rows]
+        k = c_int * dt * dt / s["mass"][rows]
+        hit = y0 < r
+        b = y0[hit] - k[hit]
+        y = (b + np.sqrt(b * b + 4.0 * k[hit] * r[hit])) / 2.0
+        moved = rows[hit]
+        s["velocity"][moved, axis] += inward * (y - y0[hit]) / dt
+        s["position"][moved, axis] = plane + inward * y
 
 
 # ----------------------------------------------------------------------------- the step
@@ -399,8 +392,7 @@ class ReferenceStep:
         t["particle_terms"] = time.perf_counter() - t0
         t0 = time.perf_counter()
         dt_own, limit = step_limits(s["velocity"], acc, s["mass"], out["stiffness"], s["kind"],
-                                    s["pending"], prm, s["position"], s["radius"], self.box,
-                                    self.open_face)
+                                    s["pending"], prm)
         if dt is None:
             dt = dt_own
         t["dt_limits"] = time.perf_counter() - t0
@@ -411,6 +403,7 @@ class ReferenceStep:
         s["temperature"][active] = np.maximum(s["temperature"][active] + tdot[active] * dt,
                                               prm.T_a)
         s["position"][fluid] += s["velocity"][fluid] * dt
+        wall_support(s, active, self.box, self.open_face, prm.c_int, dt)
         t["integrate"] = time.perf_counter() - t0
         self.time += dt
         return {"dt": dt, "dt_own": dt_own, "dt_limit": limit, "stages_s": t,

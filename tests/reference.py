@@ -62,18 +62,6 @@ def pair_pass_reference(pos, vel, temp, mass, radius, kind, pending, box, open_f
             usum += w * vel[i]
             wsum += w
             K[i] += c_int * slope
-        for face in range(6):  # the wall support: the mirror image within r, MPS weight
-            if open_face[face]:
-                continue
-            axis, lower = face // 2, face % 2 == 0
-            d_b = pos[i, axis] if lower else box[axis] - pos[i, axis]
-            if d_b >= radius[i]:
-                continue
-            gap = max(d_b, 1e-3 * radius[i])
-            normal = np.zeros(3)
-            normal[axis] = 1.0 if lower else -1.0
-            f += c_int * (radius[i] / gap - 1.0) * normal
-            K[i] += c_int * radius[i] / gap**2
         if wsum > 0:
             f += c_vis * visc / wsum
         acc[i] = f / mass[i]

@@ -121,15 +121,16 @@ def test_reference_step_equals_kazakami_step_stages():
     open_face = np.array([1, 1, 0, 1, 1, 1], bool)
     p.temperature[p.kind == FLAME] = 1500.0  # radii must follow the temperature
     t = Time()
-    prm = _params(dt_max=t.dt_max, cfl=t.cfl, c_acc=t.c_acc, c_stiff=t.c_stiff, c_wall=t.c_wall)
+    prm = _params(dt_max=t.dt_max, cfl=t.cfl, c_acc=t.c_acc, c_stiff=t.c_stiff)
     update_radii(p.temperature, p.mass, p.radius, p.kind, p.n, K)
     out = _kazakami_forces(p, box, open_face, prm, LINEAR)
     state = ref.ReferenceStep.from_particles(p, prm, box, open_face)  # same (binned) order
     n = p.n
     acc, tdot = out.acc[:n], out.tdot[:n]
-    lim = step_limits(p, acc, out.stiffness[:n], R_AIR, t, box, open_face)
+    lim = step_limits(p, acc, out.stiffness[:n], R_AIR, t)
     dt, name = lim.binding()
-    integrate(p.position, p.velocity, p.temperature, acc, tdot, p.kind, p.pending, n, dt, T_A)
+    integrate(p.position, p.velocity, p.temperature, acc, tdot, p.kind, p.pending, n, dt, T_A,
+              p.mass, p.radius, box, open_face, prm.c_int, out.wall_force)
     rec = state.step()
     assert rec["dt_limit"] == name
     assert rec["dt"] == pytest.approx(dt, rel=RTOL)

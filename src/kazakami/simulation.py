@@ -6,9 +6,9 @@ One step (DESIGN "One step, as a recipe"):
 3. bin       sort particles into cell order (both grids of `kazakami.neighbors`)
 4. pair pass repulsion, viscosity, conduction, density, stiffness, averaged velocity (§3)
 5. particle  buoyancy and radiation, no neighbours (eq. 10, 12)
-6. dt        the limits of SPEC §3 and the wall limit, clipped to the next frame time
-7. integrate igniting flames heat up; semi-implicit Euler; pending inflow particles coast
-             and complete (§4.4)
+6. dt        the four limits of SPEC §3, clipped to the next frame time
+7. integrate igniting flames heat up; semi-implicit Euler with the wall support taken
+             implicitly; pending inflow particles coast and complete (§4.4)
 8. boundary  each rule in order: wall safety, outflow / periodic, fixed inflow, upwind (§4, §5)
 """
 
@@ -147,8 +147,7 @@ class Simulation:
         self._bin_and_pair_pass()
         acc, tdot = self._particle_terms()
         n_pass = p.n  # rows of this step's pair pass (the boundaries add and delete after it)
-        limits = step_limits(p, acc, self.pair.stiffness[: p.n], self.r_air, t, self.box,
-                             self.open_face)
+        limits = step_limits(p, acc, self.pair.stiffness[: p.n], self.r_air, t)
         dt, dt_limit = limits.binding()
         next_frame = (self.frame_index + 1) / self.scene.scene.fps
         dt, frame_due = clip_to_frame(self.time, dt, next_frame)
@@ -156,7 +155,8 @@ class Simulation:
             dt_limit = "frame"
         add_ignition_heating(p.temperature, p.heat_rate, p.heat_target, tdot, p.n, dt)
         integrate(p.position, p.velocity, p.temperature, acc, tdot, p.kind, p.pending, p.n, dt,
-                  self.T_a)
+                  self.T_a, p.mass, p.radius, self.box, self.open_face, self.scene.model.c_int,
+                  self.pair.wall_force)
         complete_inflow(p, self.box)
         events = self._apply_boundaries(dt)
         self.step_index += 1

@@ -1,12 +1,10 @@
 """The adaptive time step (SPEC §3) and the per-particle integrator.
 
-`dt = min(dt_max, cfl r_air / v_max, c_acc sqrt(r_air / a_max), c_stiff min_i sqrt(m_i / K_i),
-c_wall min_i d_b,i / u_n,i)`, then clipped so that steps land exactly on frame times. The last
-limit ([choice]) keeps a particle moving toward a wall plane (`u_n` toward it, `d_b` away from
-it) from covering more than `c_wall` of the gap in one step, so that the wall support
-(`physics.terms.wall_support`), whose push grows without bound at the plane, can stop it.
-Integration is semi-implicit Euler: `u += a dt; x += u dt; T += Tdot dt` for fluid, fixed
-velocity for pending inflow particles.
+`dt = min(dt_max, cfl r_air / v_max, c_acc sqrt(r_air / a_max), c_stiff min_i sqrt(m_i / K_i))`,
+then clipped so that steps land exactly on frame times. Integration is semi-implicit Euler:
+`u += a dt; x += u dt; T += Tdot dt` for fluid, fixed velocity for pending inflow particles,
+with the wall support (`physics.terms.wall_support_step`) taken implicitly, so that it needs
+no limit of its own and no fluid particle reaches a wall plane.
 """
 
 from __future__ import annotations
@@ -18,7 +16,7 @@ import numpy as np
 from numba import njit, prange
 
 from .particles import WALL
-from .physics.terms import WALL_GAP_MIN
+from .physics.terms import wall_support_step
 
 
 @dataclass(frozen=True)
@@ -29,7 +27,6 @@ class StepLimits:
     speed: float
     acceleration: float
     stiffness: float
-    wall: float
 
     def binding(self) -> tuple[float, str]:
         """(dt, name of the limit that sets it)."""
@@ -37,15 +34,13 @@ class StepLimits:
 
 
 @njit(cache=True)
-def _maxima(pos, vel, acc, mass, radius, stiffness, kind, pending, n, box, open_face):
-    """(max |u| over fluid, max |a| over non-pending fluid, min m/K over those with K > 0,
-    min d_b / u_n over non-pending fluid moving toward a wall face).
+def _maxima(vel, acc, mass, stiffness, kind, pending, n):
+    """(max |u| over fluid, max |a| over non-pending fluid, min m/K over those with K > 0).
 
     One serial pass: it is memory-bound, and a parallel launch costs more than it saves."""
     v2 = 0.0
     a2 = 0.0
     mk = np.inf
-    gap_time = np.inf
     for i in range(n):
         if kind[i] == WALL:
             continue
@@ -55,33 +50,17 @@ def _maxima(pos, vel, acc, mass, radius, stiffness, kind, pending, n, box, open_
         a2 = max(a2, acc[i, 0] ** 2 + acc[i, 1] ** 2 + acc[i, 2] ** 2)
         if stiffness[i] > 0.0:
             mk = min(mk, mass[i] / stiffness[i])
-        for face in range(6):
-            if open_face[face]:
-                continue
-            axis = face // 2
-            if face % 2 == 0:
-                d_b = pos[i, axis]
-                u_n = -vel[i, axis]
-            else:
-                d_b = box[axis] - pos[i, axis]
-                u_n = vel[i, axis]
-            if u_n > 0.0:
-                gap_time = min(gap_time, max(d_b, WALL_GAP_MIN * radius[i]) / u_n)
-    return math.sqrt(v2), math.sqrt(a2), mk, gap_time
+    return math.sqrt(v2), math.sqrt(a2), mk
 
 
-def step_limits(p, acc, stiffness, r_air: float, t, box, open_face) -> StepLimits:
-    """The five limits for the current state (`t` is the `[time]` table; `open_face` says
-    which faces are open, the others are walls)."""
-    v_max, a_max, mk, gap_time = _maxima(p.position, p.velocity, acc, p.mass, p.radius, stiffness,
-                                         p.kind, p.pending, p.n, np.asarray(box, np.float64),
-                                         np.asarray(open_face, np.bool_))
+def step_limits(p, acc, stiffness, r_air: float, t) -> StepLimits:
+    """The four limits of SPEC §3 for the current state (`t` is the `[time]` table)."""
+    v_max, a_max, mk = _maxima(p.velocity, acc, p.mass, stiffness, p.kind, p.pending, p.n)
     return StepLimits(
         dt_max=t.dt_max,
         speed=t.cfl * r_air / v_max if v_max > 0 else math.inf,
         acceleration=t.c_acc * math.sqrt(r_air / a_max) if a_max > 0 else math.inf,
         stiffness=t.c_stiff * math.sqrt(mk) if math.isfinite(mk) else math.inf,
-        wall=t.c_wall * gap_time,
     )
 
 
@@ -98,14 +77,36 @@ def clip_to_frame(time: float, dt: float, next_frame_time: float) -> tuple[float
 
 
 @njit(parallel=True, cache=True)
-def integrate(pos, vel, temp, acc, tdot, kind, pending, n, dt, T_a):
-    """Semi-implicit Euler for fluid; pending particles keep their velocity; walls stay."""
+def integrate(pos, vel, temp, acc, tdot, kind, pending, n, dt, T_a, mass, radius, box,
+              open_face, c_int, wall_force):
+    """Semi-implicit Euler for fluid; pending particles keep their velocity; walls stay.
+
+    Along the normal of each wall face (a face that is not open) a fluid particle's step ends
+    where `wall_support_step` puts it; the push that took is added to `wall_force` (force on
+    the gas, for the log)."""
     for i in prange(n):
         if kind[i] == WALL:
             continue
-        if not pending[i]:
+        if pending[i]:
             for a in range(3):
-                vel[i, a] += acc[i, a] * dt
-            temp[i] = max(temp[i] + tdot[i] * dt, T_a)
+                pos[i, a] += vel[i, a] * dt
+            continue
+        for a in range(3):
+            vel[i, a] += acc[i, a] * dt
+        temp[i] = max(temp[i] + tdot[i] * dt, T_a)
         for a in range(3):
             pos[i, a] += vel[i, a] * dt
+        k = c_int * dt * dt / mass[i]
+        for face in range(6):
+            if open_face[face]:
+                continue
+            axis = face // 2
+            inward = 1.0 if face % 2 == 0 else -1.0
+            plane = 0.0 if face % 2 == 0 else box[axis]
+            d_b = inward * (pos[i, axis] - plane)
+            end = wall_support_step(d_b, radius[i], k)
+            if end != d_b:
+                pos[i, axis] = plane + inward * end
+                dv = inward * (end - d_b) / dt
+                vel[i, axis] += dv
+                wall_force[i, axis] += mass[i] * dv / dt

@@ -1,20 +1,19 @@
 """Wall faces (§4.5): one layer of wall particles on the face (placed by `kazakami.lattice`),
-and the wall support of the pair pass (`physics.terms.wall_support`), which pushes a particle
-back harder the closer it comes to the plane, with the step's wall limit (`timestep`) that
-keeps it from jumping across in one step.
+and the wall support, which the integrator takes implicitly (`physics.terms.wall_support_step`,
+`timestep.integrate`): it pushes a particle back the harder the closer it comes to the plane,
+and no step ends on or beyond it.
 
 **[choice, safety]** Should a fluid particle still end a step beyond a wall plane, it is put
 back inside at its mirror position (`d_b -> -d_b`) with its velocity unchanged: the rule moves
-particles but adds no momentum (an elastic reflection here pumped momentum into the gas, half
-the upward momentum of a blast). These events are counted as `wall_corrections` in the log;
-the wall support keeps them at zero in the built-in scenes (docs/model.md).
+particles but adds no momentum (an elastic reflection here once pumped momentum into the gas:
+half the upward momentum of a blast). These events are counted as `wall_corrections` in the
+log; with the wall support there are none (docs/model.md).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..physics.terms import WALL_GAP_MIN
 from .base import WALL, BoundaryRule, StepContext
 from .faces import signed_distance
 
@@ -32,6 +31,6 @@ class WallSafety(BoundaryRule):
             crossed = d_b < 0.0
             if not crossed.any():
                 continue
-            back = np.maximum(-d_b[crossed], WALL_GAP_MIN * p.radius[rows[crossed]])
+            back = -d_b[crossed]
             p.position[rows[crossed], axis] = back if face % 2 == 0 else ctx.box[axis] - back
             ctx.events.wall_corrections += int(np.count_nonzero(crossed))

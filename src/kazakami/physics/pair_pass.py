@@ -8,17 +8,16 @@ the virtual neighbours of the open faces, the terms of `kazakami.physics.terms`:
 - `density`: number density `rho_i = sum_j w_ij` (virtual neighbours included), for §5;
 - `stiffness`: `K_i = sum_j c_int |dw/dd|`, for the stiffness limit of the step (SPEC §3);
 - `u_avg`: neighbour-averaged velocity, weights `w_ij`, itself with weight 1 (SPEC §5 (b));
-- `wall_force`: the force of the walls (wall neighbours and the wall support) on the particle,
-  for the log's wall impulse.
+- `wall_force`: the force of the wall neighbours on the particle, for the log's wall impulse
+  (the integrator adds the wall support's, `kazakami.timestep.integrate`).
 
 Wall and pending inflow particles receive nothing (they are moved by rules, not forces), but they
 are neighbours of the fluid like any other particle.
 
 **Open-face support** (§4.5, SPEC §5 [choice, continuity]): a fluid particle at signed distance
 `d_b` from an open face sees one virtual neighbour at `min(d_b, 0) - 2 r_i c_dis`, with its own
-radius, velocity and temperature. **Wall support** ([choice]): a fluid particle closer than its
-radius to a wall plane is pushed back by its mirror image (`terms.wall_support`). The kernel
-knows which faces are open and which are walls, never which rule an open face carries.
+radius, velocity and temperature. The kernel knows which faces are open, never which rule
+a face carries.
 """
 
 from __future__ import annotations
@@ -35,7 +34,6 @@ from .terms import (
     open_face_support,
     repulsion,
     viscous_sum,
-    wall_support,
     weight,
     weight_slope,
 )
@@ -148,12 +146,6 @@ def _pair_pass(pos, vel, temp, mass, radius, kind, pending, n,
         fx += vfx
         fy += vfy
         fz += vfz
-        # mirror images across the wall faces: a push that holds at any pressure
-        mfx, mfy, mfz, mK = wall_support(pos, i, ri, box, open_face, c_int)
-        fx += mfx
-        fy += mfy
-        fz += mfz
-        K += mK
         sx += vw * uix
         sy += vw * uiy
         sz += vw * uiz
@@ -167,9 +159,9 @@ def _pair_pass(pos, vel, temp, mass, radius, kind, pending, n,
             wfx += c_vis * wvx / wsum
             wfy += c_vis * wvy / wsum
             wfz += c_vis * wvz / wsum
-        wall_force[i, 0] = wfx + mfx
-        wall_force[i, 1] = wfy + mfy
-        wall_force[i, 2] = wfz + mfz
+        wall_force[i, 0] = wfx
+        wall_force[i, 1] = wfy
+        wall_force[i, 2] = wfz
         acc[i, 0] = fx * inv_m
         acc[i, 1] = fy * inv_m
         acc[i, 2] = fz * inv_m

@@ -95,45 +95,34 @@ def open_face_support(pos, i, r, box, open_face, c_dis, c_int, wkind):
     return fx, fy, fz, wsum, K
 
 
-WALL_GAP_MIN = 1e-3  # the wall support's distance floor, in radii (keeps the force finite)
+@njit(inline="always", cache=True)
+def wall_push(d_b, r, c_int):
+    """The wall support's push on a fluid particle of radius `r` at distance `d_b` inside a wall
+    plane (kazakami's [choice, wall support]): its mirror image across the plane (at `2 d_b`,
+    its own radius) with the MPS weight, `c_int (r / d_b - 1)` along the inward normal for
+    `d_b < r`, 0 beyond. It grows without bound at the plane, so no finite pressure presses a
+    particle through (the one layer of wall particles of §4.5 has holes between its
+    particles)."""
+    if d_b >= r:
+        return 0.0
+    return c_int * (r / max(d_b, 1e-12 * r) - 1.0)
 
 
 @njit(inline="always", cache=True)
-def wall_support(pos, i, r, box, open_face, c_int):
-    """The mirror neighbours of the wall faces (kazakami's [choice, wall support]).
+def wall_support_step(d_b, r, k):
+    """One step of a particle against the wall support (`wall_push`), the push taken
+    implicitly (backward Euler), so that no step is too long for it and no particle ever
+    reaches the plane.
 
-    A fluid particle `i` (radius `r`) closer than `r` to a wall plane, at signed distance
-    `d_b`, sees its mirror image across the plane (at `2 d_b`, its own radius) with the MPS
-    weight `w = 2r / (2 d_b) - 1 = r / d_b - 1`: a push `c_int w` along the inward normal that
-    is zero at `d_b = r` and grows without bound as `d_b -> 0`, so no finite pressure presses a
-    particle through the plane (the one layer of wall particles of §4.5 has holes between its
-    particles). It depends on position only (conservative) and exchanges no momentum or heat
-    otherwise. Returns (fx, fy, fz, K), with `K = c_int r / d_b^2` its stiffness (the image
-    moves with `i`). Wall faces are the faces that are not open."""
-    fx = 0.0
-    fy = 0.0
-    fz = 0.0
-    K = 0.0
-    for face in range(6):
-        if open_face[face]:
-            continue
-        axis = face // 2
-        lower = face % 2 == 0
-        d_b = pos[i, axis] if lower else box[axis] - pos[i, axis]
-        if d_b >= r:
-            continue
-        d_b = max(d_b, WALL_GAP_MIN * r)
-        f = c_int * (r / d_b - 1.0)
-        if not lower:
-            f = -f
-        if axis == 0:
-            fx += f
-        elif axis == 1:
-            fy += f
-        else:
-            fz += f
-        K += c_int * r / (d_b * d_b)
-    return fx, fy, fz, K
+    `d_b` is where the step would end without the support (signed distance from the plane,
+    any value), `k = c_int dt^2 / m`. At or beyond `r` nothing changes; else the end `y` solves
+    `y = d_b + k (r / y - 1)`: the positive root of `y^2 - (d_b - k) y - k r = 0`, which lies in
+    `(0, r)`. Returns the end distance (the caller derives the speed change from it)."""
+    if d_b >= r:
+        return d_b
+    b = d_b - k
+    root = math.sqrt(b * b + 4.0 * k * r)
+    return 0.5 * (b + root) if b >= 0.0 else 2.0 * k * r / (root - b)  # no cancellation
 
 
 @njit(inline="always", cache=True)

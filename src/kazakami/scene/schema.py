@@ -103,7 +103,6 @@ class Time(_Table):
     cfl: Positive = 0.5  # dt <= cfl r_air / v_max
     c_acc: Positive = 0.5  # dt <= c_acc sqrt(r_air / a_max)
     c_stiff: Positive = 1.0  # dt <= c_stiff min sqrt(m / K)
-    c_wall: Annotated[float, Field(gt=0, lt=1)] = 0.5  # dt <= c_wall d_b / u_n toward a wall
 
 
 class Face(_Table):

@@ -19,7 +19,7 @@ import math
 
 from numba import njit, prange
 
-from ..physics.terms import open_face_support, repulsion, wall_support, weight
+from ..physics.terms import open_face_support, repulsion, wall_push, weight
 
 BLOCK = 4096  # rows per partial sum
 
@@ -96,8 +96,20 @@ def _acceleration(pos, i, nbr, cnt, R, c_int, c_dis, wkind, box, open_face):
             fy += f * dy
             fz += f * dz
     vfx, vfy, vfz, _, _ = open_face_support(pos, i, r, box, open_face, c_dis, c_int, wkind)
-    mfx, mfy, mfz, _ = wall_support(pos, i, r, box, open_face, c_int)
-    return fx + vfx + mfx, fy + vfy + mfy, fz + vfz + mfz
+    for face in range(6):  # the wall support (its energy is part of what FIRE minimises)
+        if not open_face[face]:
+            axis = face // 2
+            if face % 2 == 0:
+                push = wall_push(pos[i, axis], r, c_int)
+            else:
+                push = -wall_push(box[axis] - pos[i, axis], r, c_int)
+            if axis == 0:
+                vfx += push
+            elif axis == 1:
+                vfy += push
+            else:
+                vfz += push
+    return fx + vfx, fy + vfy, fz + vfz
 
 
 @njit(parallel=True, cache=True)
