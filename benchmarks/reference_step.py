@@ -316,11 +316,12 @@ def step_limits(velocity, acc, mass, stiffness, kind, pending, params) -> tuple[
     return limits[name], name
 
 
-def wall_support(s: dict, active, box, open_face, c_int: float, dt: float) -> None:
+def wall_support(s: dict, rows, box, open_face, c_int: float, dt: float) -> None:
     """The implicit wall support of kazakami.timestep.integrate, in place: along each wall
     face's normal, a step that would end within r of the plane ends where
-    `y = y0 + (c_int dt^2 / m)(r / y - 1)` instead (the root in (0, r) of the quadratic)."""
-    rows = np.flatnonzero(active)
+    `y = y0 + (c_int dt^2 / m)(r / y - 1)` instead (the root in (0, r) of the quadratic), for
+    the fluid `rows` (a mask; pending inflow particles included)."""
+    rows = np.flatnonzero(rows)
     for face in range(6):
         if open_face[face]:
             continue
@@ -403,7 +404,7 @@ class ReferenceStep:
         s["temperature"][active] = np.maximum(s["temperature"][active] + tdot[active] * dt,
                                               prm.T_a)
         s["position"][fluid] += s["velocity"][fluid] * dt
-        wall_support(s, active, self.box, self.open_face, prm.c_int, dt)
+        wall_support(s, fluid, self.box, self.open_face, prm.c_int, dt)
         t["integrate"] = time.perf_counter() - t0
         self.time += dt
         return {"dt": dt, "dt_own": dt_own, "dt_limit": limit, "stages_s": t,

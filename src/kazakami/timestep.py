@@ -83,17 +83,16 @@ def integrate(pos, vel, temp, acc, tdot, kind, pending, n, dt, T_a, mass, radius
 
     Along the normal of each wall face (a face that is not open) a fluid particle's step ends
     where `wall_support_step` puts it; the push that took is added to `wall_force` (force on
-    the gas, for the log)."""
+    the gas, for the log). Pending inflow particles feel nothing else, but they too are kept
+    out of the walls: one that the upwind rule sent in toward the floor near an edge slides
+    along it."""
     for i in prange(n):
         if kind[i] == WALL:
             continue
-        if pending[i]:
+        if not pending[i]:
             for a in range(3):
-                pos[i, a] += vel[i, a] * dt
-            continue
-        for a in range(3):
-            vel[i, a] += acc[i, a] * dt
-        temp[i] = max(temp[i] + tdot[i] * dt, T_a)
+                vel[i, a] += acc[i, a] * dt
+            temp[i] = max(temp[i] + tdot[i] * dt, T_a)
         for a in range(3):
             pos[i, a] += vel[i, a] * dt
         k = c_int * dt * dt / mass[i]

@@ -134,7 +134,9 @@ def _fig9_claims(runs: dict) -> list[str]:
     fewer = 1.0 - n("fig9a-upwind") / n("fig9d-inflow")
     out.append(f"- **Particles**: upwind (a) uses {100 * fewer:.1f}% fewer particles than (d) "
                "(paper: 37.6%).")
-    for setting, paper in (("inflow", 1.86), ("periodic", 1.96)):
+    # Table 1's own times: 3,456.065 s and 3,264.274 s against 1,599.570 s (the paper's text
+    # says "about 1.86x and 1.96x", which its table does not give)
+    for setting, paper in (("inflow", 2.16), ("periodic", 2.04)):
         ratio = wall(f"fig9d-{setting}") / wall("fig9a-upwind")
         out.append(f"- **Time**: {SETTING_LABELS[setting]} (d) took {ratio:.2f}x the time of "
                    f"upwind (a) ({wall(f'fig9d-{setting}'):.3g} s against "
