@@ -26,7 +26,7 @@ import numpy as np
 from resolution_convergence import SIDES, log_stats
 
 from kazakami.analysis import compare_runs
-from kazakami.analysis.runs import read_log
+from kazakami.io.steplog import read_log
 from kazakami.scene import load_scene
 
 
