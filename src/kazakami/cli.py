@@ -160,40 +160,88 @@ def cmd_demo(args) -> int:
     return 0
 
 
-def cmd_experiment(args) -> int:
+def _run_many(what: str, work) -> int:
+    """Run `work()` (runs on an executor, then a report) and map what can go wrong to an exit
+    status: 2 bad input, 1 failed runs or report, 130 Ctrl-C (the same command continues)."""
     from .analysis.errors import AnalysisError
-    from .experiment import ExperimentError, plan_for, run_experiment
-    from .experiment.execute import ExperimentInterrupted
-    from .experiment.report import write_experiment_report
+    from .executor import ExecutorError
+    from .experiment import ExperimentError
+    from .experiment.execute import ExperimentInterrupted, RunsFailed
+    from .experiment.sweep import SweepError
     from .runner import OutputFolderError
+
+    try:
+        report = work()
+    except (SceneError, ExperimentError, OutputFolderError, ExecutorError, SweepError) as exc:
+        return _error(str(exc), BAD_INPUT)
+    except ExperimentInterrupted as exc:
+        print(f"kazakami: {what} stopped ({exc}); run the same command to continue",
+              file=sys.stderr)
+        return INTERRUPTED
+    except RunsFailed as exc:
+        return _error(str(exc), FAILURE)
+    except AnalysisError as exc:  # the runs are ours: a report that cannot be made is a failure
+        return _error(f"{what} report: {exc}", FAILURE)
+    print(f"report: {report}")
+    return 0
+
+
+def _overrides(args) -> list[str]:
+    overrides = list(args.set or [])
+    if args.duration is not None:
+        overrides.append(f"scene.duration={args.duration}")
+    return overrides
+
+
+def cmd_experiment(args) -> int:
+    from .executor import executor_from_args
+    from .experiment import plan_for, run_experiment
+    from .experiment.report import write_experiment_report
 
     try:
         plan = plan_for(args.experiment)
     except KeyError as exc:
         return _error(exc.args[0], BAD_INPUT)
-    if args.jobs < 1:
-        return _error(f"--jobs: expected a whole number >= 1, got {args.jobs}", BAD_INPUT)
     resolution = 1.0 if args.resolution is None else args.resolution
     out = Path(args.output or Path("experiments") / (
         plan.name if resolution == 1.0 else f"{plan.name}-r{resolution:g}"))
-    overrides = list(args.set or [])
-    if args.duration is not None:
-        overrides.append(f"scene.duration={args.duration}")
-    try:
-        folders = run_experiment(plan, out, resolution=resolution, jobs=args.jobs,
-                                 overrides=overrides, progress=not args.quiet)
-        report = write_experiment_report(plan, folders, out / "report", resolution=resolution,
-                                         sheets=not args.no_sheets)
-    except (SceneError, ExperimentError, OutputFolderError) as exc:
-        return _error(str(exc), BAD_INPUT)
-    except ExperimentInterrupted as exc:
-        print(f"kazakami: experiment stopped ({exc}); run the same command to continue",
-              file=sys.stderr)
-        return INTERRUPTED
-    except AnalysisError as exc:  # the runs are ours: a report that cannot be made is a failure
-        return _error(f"experiment report: {exc}", FAILURE)
-    print(f"report: {report}")
-    return 0
+
+    def work():
+        result = run_experiment(plan, out, resolution=resolution,
+                                executor=executor_from_args(args), overrides=_overrides(args),
+                                progress=not args.quiet)
+        print(result.summary(), file=sys.stderr)
+        return write_experiment_report(plan, result.folders, out / "report",
+                                       resolution=resolution, sheets=not args.no_sheets)
+
+    return _run_many("experiment", work)
+
+
+def cmd_sweep(args) -> int:
+    from .analysis.errors import AnalysisError
+    from .analysis.report import check_report_dir
+    from .analysis.runs import read_run
+    from .executor import executor_from_args
+    from .experiment.sweep import SweepError, plan_sweep, run_sweep, write_sweep_report
+
+    def work():
+        executor = executor_from_args(args)
+        sweep = plan_sweep(args.scene, args.vary or [], seeds=args.seeds,
+                           overrides=_overrides(args),
+                           resolution=1.0 if args.resolution is None else args.resolution)
+        out = Path(args.output or Path("sweeps") / sweep.name)
+        try:  # before the runs, not after them
+            check_report_dir(out / "report")
+            if args.reference:
+                read_run(Path(args.reference), "--reference", False)
+        except AnalysisError as exc:
+            raise SweepError(str(exc)) from None
+        result = run_sweep(sweep, out, executor=executor, progress=not args.quiet)
+        print(result.summary(), file=sys.stderr)
+        return write_sweep_report(sweep, result, out / "report", reference=args.reference,
+                                  sheets=not args.no_sheets, progress=not args.quiet)
+
+    return _run_many("sweep", work)
 
 
 # ----------------------------------------------------------------------------- parser
@@ -210,6 +258,8 @@ def _add_scene_args(p: argparse.ArgumentParser, scene_required: bool = True) -> 
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .executor import add_executor_args
+
     parser = argparse.ArgumentParser(
         prog="kazakami",
         description="Explosion animations with a particle method and the upwind inflow "
@@ -262,8 +312,6 @@ def build_parser() -> argparse.ArgumentParser:
                             help="experiment folder (default experiments/NAME[-rF])")
     experiment.add_argument("--resolution", type=float, metavar="F",
                             help="coarser runs, 0 < F <= 1 (as for 'run')")
-    experiment.add_argument("--jobs", type=int, default=1, metavar="N",
-                            help="runs in parallel processes (numba threads split among them)")
     experiment.add_argument("--duration", type=float, metavar="T",
                             help="simulated seconds of every run (default: the paper's)")
     experiment.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
@@ -271,7 +319,39 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("--no-sheets", action="store_true",
                             help="skip the contact sheets in the report")
     experiment.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
+    add_executor_args(experiment)
     experiment.set_defaults(func=cmd_experiment)
+
+    sweep = sub.add_parser(
+        "sweep", help="run a grid of scene overrides over seeds and compare the runs",
+        description="Run SCENE once for every combination of the --vary values and every seed "
+                    "into OUT/runs (ordinary run folders), then compare them into OUT/report: "
+                    "the 'kazakami compare' report, with one row per combination (mean and "
+                    "spread over the seeds) appended and written as sweep.csv. Finished runs "
+                    "are reused and stopped ones resumed, so a second call runs only what is "
+                    "new (more values, more seeds).",
+        epilog="example: kazakami sweep fig9a --vary boundary.upwind.c_near=2,3,4 "
+               "--vary boundary.upwind.v_min=0.5,1 --seeds 3 --resolution 0.4 --dask 4")
+    _add_scene_args(sweep)
+    sweep.add_argument("--vary", action="append", metavar="KEY=V1,V2,...",
+                       help="a scene key and its values (TOML syntax, as for --set; commas "
+                            "inside [...] do not split); repeatable: the grid of all "
+                            "combinations")
+    sweep.add_argument("--seeds", type=int, default=1, metavar="N",
+                       help="runs per combination: the scene's seed and the N-1 next ones "
+                            "(default 1)")
+    sweep.add_argument("-o", "--output", metavar="OUT", help="sweep folder (default "
+                       "sweeps/NAME)")
+    sweep.add_argument("--duration", type=float, metavar="T",
+                       help="simulated seconds of every run (overrides scene.duration)")
+    sweep.add_argument("--reference", metavar="RUN",
+                       help="a finished run folder to measure the discrepancy from (e.g. a "
+                            "large fixed-inflow domain); without it the table has none")
+    sweep.add_argument("--no-sheets", action="store_true",
+                       help="skip the contact sheet in the report")
+    sweep.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
+    add_executor_args(sweep)
+    sweep.set_defaults(func=cmd_sweep)
 
     try:
         from .render.commands import register

@@ -109,3 +109,47 @@ def test_a_report_that_cannot_be_made_is_a_failure_not_a_traceback(fig9, monkeyp
     out, _ = fig9
     assert main(["experiment", "fig9", "-o", str(out), "--no-sheets", *COARSE]) == 1
     assert "experiment report: run 'fig9a-inflow'" in capsys.readouterr().err
+
+
+WARM_CHECK = """
+import importlib, json, pkgutil, sys
+import kazakami
+from numba.core.registry import CPUDispatcher
+from kazakami.experiment.execute import warm_numba_cache
+from kazakami.scene import load_scene
+from kazakami.simulation import Simulation
+
+def compiled():
+    found = {}
+    for info in pkgutil.walk_packages(kazakami.__path__, "kazakami."):
+        for name, f in vars(importlib.import_module(info.name)).items():
+            if isinstance(f, CPUDispatcher) and f.__module__ == info.name:
+                found[f"{info.name}.{name}"] = len(f.signatures)
+    return found
+
+scene = load_scene("demo", overrides=sys.argv[1:])
+before = compiled()
+warm_numba_cache([scene], progress=False)
+warmed = compiled()
+sim = Simulation(scene)
+while sim.frame_index < sim.n_frames:
+    sim.step()
+print(json.dumps([before, warmed, compiled()]))
+"""
+
+
+def test_the_warm_up_compiles_what_a_run_compiles():
+    """In a fresh process: after `warm_numba_cache`, a whole run of the scene compiles
+    nothing more (so workers started after it only load numba's cache)."""
+    import subprocess
+    import sys
+
+    overrides = ["air.settle=none", "domain.size=[4.0, 3.0, 4.0]", "scene.duration=0.6",
+                 "explosion[0].position=[2.0, 1.0, 2.0]", "explosion[0].count=300"]
+    done = subprocess.run([sys.executable, "-c", WARM_CHECK, *overrides], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    before, warmed, after = json.loads(done.stdout)
+    assert not any(before.values())
+    assert sum(n > 0 for n in warmed.values()) >= 10
+    assert after == warmed

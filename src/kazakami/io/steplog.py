@@ -26,7 +26,10 @@ class StepLog:
             self._writer.writerow(COLUMNS)
         else:
             with open(self.path, newline="") as f:
-                rows = list(csv.reader(f))
+                lines = f.read().splitlines(keepends=True)
+            if lines and not lines[-1].endswith("\n"):
+                lines.pop()  # a row cut short by a kill: "12" of "125,..." would read as step 12
+            rows = list(csv.reader(lines))
             kept = [rows[0]] + [r for r in rows[1:] if r and int(r[0]) <= resume_after_step]
             self._file = open(self.path, "w", newline="")  # noqa: SIM115 - kept open across calls
             self._writer = csv.writer(self._file)

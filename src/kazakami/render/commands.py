@@ -45,6 +45,8 @@ examples:
   kazakami render runs/blast
   kazakami render runs/blast --width 1280 --height 720 --frames 0:300:2
   kazakami render runs/blast --camera oblique --hot-air --no-movie
+  kazakami render runs/blast --dask 4      frames as tasks on 4 local Dask workers
+  kazakami render runs/blast --scheduler tcp://10.0.0.5:8786   (docs/cluster.md)
 """
 
 SHEET_HELP = """\
@@ -122,9 +124,11 @@ def _settings_for(args, base):
 
 
 def run_render(args) -> int:
+    from ..executor import ExecutorError, executor_from_args
     from .run import render_run
 
     try:
+        executor = executor_from_args(args)
         info = read_run(args.out)
         settings = _settings_for(args, info.settings)
         paths = render_run(
@@ -136,8 +140,9 @@ def run_render(args) -> int:
             movie=not args.no_movie,
             progress=not args.quiet,
             skip_existing=args.skip_existing,
+            executor=executor,
         )
-    except RenderError as exc:
+    except (RenderError, ExecutorError) as exc:
         return _fail("render", exc)
     except OSError as exc:  # unwritable folder, disk full, ...
         return _fail("render", exc)
@@ -220,6 +225,8 @@ def _look_options(p: argparse.ArgumentParser) -> None:
 
 def register(subparsers) -> None:
     """Add the ``render`` and ``sheet`` subcommands to an argparse subparsers object."""
+    from ..executor import add_executor_args
+
     fmt = argparse.RawDescriptionHelpFormatter
     p = subparsers.add_parser(
         "render", help="render a run's frames to PNGs and a movie",
@@ -245,6 +252,7 @@ def register(subparsers) -> None:
         help="keep PNGs that are newer than their frame file (for re-running during a simulation)",
     )
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar or summary")
+    add_executor_args(p, jobs=False)
     p.set_defaults(func=run_render)
 
     s = subparsers.add_parser(

@@ -57,6 +57,13 @@ def _write_png(path: Path, img) -> None:
     os.replace(tmp, path)
 
 
+def render_png(src: Path, png: Path, settings: RenderSettings) -> Path:
+    """Render frame file ``src`` into ``png`` (written atomically)."""
+    frame = load_frame(src)
+    _write_png(png, render_frame(frame, settings, frame["domain_size"]))
+    return png
+
+
 def render_run(
     out_dir,
     settings: RenderSettings | None = None,
@@ -66,6 +73,7 @@ def render_run(
     movie: bool = True,
     progress: bool = True,
     skip_existing: bool = False,
+    executor=None,
 ) -> list[Path]:
     """Render the frames of run folder ``out_dir``.
 
@@ -75,7 +83,9 @@ def render_run(
     Writes ``out_dir/render/frame_NNNNNN.png`` for each frame and, if
     ``movie``, ``out_dir/movie.mp4`` from those frames in order.
     ``skip_existing`` keeps PNGs newer than their frame file (handy while a
-    run is still going).  Returns the PNG paths in frame order.
+    run is still going).  ``executor`` (:mod:`kazakami.executor`, e.g. a Dask
+    cluster) renders the frames as tasks after the first, which is rendered
+    here to fill numba's cache.  Returns the PNG paths in frame order.
     """
     out_dir = Path(out_dir)
     info = read_run(out_dir)
@@ -86,21 +96,41 @@ def render_run(
     rdir.mkdir(exist_ok=True)
 
     written: list[Path] = []
-    bar = tqdm(chosen.items(), total=len(chosen), desc=f"render {info.name}", unit="frame",
-               disable=not progress)
-    for number, src in bar:
+    todo: list[tuple[Path, Path]] = []
+    for number, src in chosen.items():
         png = rdir / f"frame_{number:06d}.png"
+        written.append(png)
         if skip_existing and png.is_file() and png.stat().st_mtime >= src.stat().st_mtime:
             shape = iio.improps(png).shape
             if shape[:2] == (settings.height, settings.width):
-                written.append(png)
                 continue
-        frame = load_frame(src)
-        img = render_frame(frame, settings, frame["domain_size"])
-        _write_png(png, img)
-        written.append(png)
-    bar.close()
+        todo.append((src, png))
+
+    if executor is None or not executor.spawns_processes or len(todo) < 2:
+        for src, png in tqdm(todo, desc=f"render {info.name}", unit="frame",
+                             disable=not progress):
+            render_png(src, png, settings)
+    else:
+        _render_on(executor, todo, settings, rdir, progress)
 
     if movie and written:
         write_movie(written, out_dir / "movie.mp4", fps=fps, quality=settings.movie_quality)
     return written
+
+
+def _render_on(executor, todo, settings, rdir: Path, progress: bool) -> None:
+    from ..executor import Interrupted, Task
+
+    render_png(*todo[0], settings)  # here first: the kernels compiled into numba's cache
+    tasks = [Task(png.stem, render_png, (src.absolute(), png.absolute(), settings))
+             for src, png in todo[1:]]
+    with executor:
+        executor.check_shared(rdir)
+        try:
+            outcomes = executor.run(tasks, desc="render", progress=progress)
+        except Interrupted:
+            raise KeyboardInterrupt from None
+    failed = [o for o in outcomes if o.error]
+    if failed:
+        raise RenderError(f"{len(failed)} of {len(todo)} frames failed: "
+                          + "; ".join(f"{o.label}: {o.error}" for o in failed))
