@@ -99,8 +99,8 @@ class PlanResult:
     def summary(self) -> str:
         """One line: `4 runs: 2 new, 2 reused (on workers w0 (1), w1 (1))`."""
         counts = Counter(self.done.values())
-        n = len(self.folders)
-        line = f"{n} run{'s' if n != 1 else ''}: " + ", ".join(
+        runs = len(self.folders)
+        line = f"{runs} run{'s' if runs != 1 else ''}: " + ", ".join(
             f"{counts[d]} {d}" for d in DONE.values() if counts[d])
         if self.where:
             line += " (on workers " + ", ".join(
