@@ -124,10 +124,8 @@ class LocalPool(Executor):
                        for t in tasks}
             for fut in as_completed(futures):
                 label = futures[fut]
-                try:
+                try:  # a KeyboardInterrupt of the task (Ctrl-C) goes on to the outer except
                     outcomes.append(Outcome(label, fut.result()))
-                except KeyboardInterrupt:  # the task saw Ctrl-C first
-                    raise
                 except Exception as exc:
                     outcomes.append(Outcome(label, error=_failure(exc)))
                 bar.set_postfix_str(label, refresh=False)
