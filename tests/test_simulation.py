@@ -10,7 +10,7 @@ from kazakami.io.steplog import read_log
 from kazakami.neighbors import bin_particles
 from kazakami.particles import AIR, WALL, CapacityError, Particles
 from kazakami.physics.pair_pass import pair_pass
-from kazakami.runner import OutputFolderError, prepare_output
+from kazakami.runner import OutputFolderError, run
 from kazakami.scene import builtin_names, load_scene, validate_scene
 from kazakami.simulation import Simulation
 
@@ -154,7 +154,7 @@ def test_log_columns_and_counts(tmp_path):
 def test_output_folder_is_never_mixed(tmp_path):
     out = _run(tmp_path, "once")
     with pytest.raises(OutputFolderError, match="already holds a run"):
-        prepare_output(out)
+        run(Simulation(load_scene(out / "scene.toml")), out, progress=False)
     assert main(["run", "demo", "-o", str(out), "-q"]) == 2
     assert len(list_frames(out)) == 7  # untouched
 

@@ -5,12 +5,23 @@ inflow boundary condition of Takeshita et al.
     >>> scene = kazakami.load_scene("demo", overrides=["scene.duration=0.5"])
     >>> sim = kazakami.Simulation(scene)
     >>> record = sim.step()
-    >>> summary = sim.run("runs/demo")
+    >>> summary = kazakami.run(sim, "runs/demo")
+
+The names below are imported on first use, so that `kazakami.cli` starts (and answers a
+Ctrl-C) before numba and pydantic have loaded.
 """
 
 __version__ = "0.1.0"
 
-from .scene import Scene, SceneError, load_scene
-from .simulation import Simulation
+_EXPORTS = {"Scene": "scene", "SceneError": "scene", "load_scene": "scene",
+            "Simulation": "simulation", "run": "runner", "resume_simulation": "runner"}
 
-__all__ = ["Scene", "SceneError", "Simulation", "__version__", "load_scene"]
+__all__ = [*_EXPORTS, "__version__"]
+
+
+def __getattr__(name: str):
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'kazakami' has no attribute {name!r}")
+    import importlib
+
+    return getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)

@@ -1,32 +1,37 @@
 """The `kazakami` command line: thin commands over the Python API.
 
-Exit status: 0 on success, 2 on bad input (scene, flags, output folder), 1 when a run fails,
-130 when a run was stopped with Ctrl-C (after writing a checkpoint).
+Exit status: 0 on success, 2 on bad input (scene, flags, output folder, size guards), 1 when a
+run fails (an I/O error, a blow-up), 130 when stopped by Ctrl-C and 143 by SIGTERM (a run
+writes a checkpoint first). Every failure is answered in one line each (`cli_errors`), never a
+traceback. Heavy modules are imported inside the commands, so that a Ctrl-C at start-up is
+answered too.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
 from pathlib import Path
 
 from . import __version__
-from .scene import SceneError, builtin_names, load_scene
+from .cli_errors import BAD_INPUT, FAILURE, BadInput, answer, error
 
-BAD_INPUT, FAILURE, INTERRUPTED = 2, 1, 130
-BYTES_PER_PARTICLE = 250  # measured 237-241 B above the baseline on Fig. 9(a) (performance.md)
+INTERRUPTED = 130
 
 
 def _error(msg: str, status: int) -> int:
-    print(f"kazakami: error: {msg}", file=sys.stderr)
-    return status
+    return error(msg, status)
 
 
 def _load(args) -> object:
+    from .scene import load_scene
+
     overrides = list(args.set or [])
     if getattr(args, "duration", None) is not None:
-        overrides.append(f"scene.duration={args.duration}")
+        overrides.append(f"scene.duration={args.duration!r}")
     resolution = getattr(args, "resolution", None)
     return load_scene(args.scene, overrides=overrides,
                       resolution=1.0 if resolution is None else resolution)
@@ -34,41 +39,54 @@ def _load(args) -> object:
 
 # ----------------------------------------------------------------------------- commands
 def cmd_run(args) -> int:
-    from .runner import OutputFolderError, prepare_output, resume_simulation
-    from .simulation import Simulation
+    from .runner import resume_simulation, run_scene
 
-    try:
-        if args.resume:
-            if args.scene or args.set or args.duration is not None or args.resolution is not None:
-                return _error("--resume OUT takes no SCENE, --set, --duration or --resolution: "
-                              "the run continues with its own scene.toml", BAD_INPUT)
-            print(f"resuming {args.resume}", file=sys.stderr)
-            sim, summary = resume_simulation(Path(args.resume), progress=not args.quiet)
-            out = Path(args.resume)
-        else:
-            if not args.scene:
-                return _error("run needs a SCENE (a .toml path or a built-in name; see "
-                              "'kazakami scenes') or --resume OUT", BAD_INPUT)
-            scene = _load(args)
-            out = Path(args.output or Path("runs") / scene.scene.name)
-            prepare_output(out, force=args.force)
-            sim = Simulation(scene, progress=not args.quiet)
-            _print_settle(sim)
-            summary = sim.run(out, progress=not args.quiet)
-    except SceneError as exc:
-        return _error(str(exc), BAD_INPUT)
-    except OutputFolderError as exc:
-        return _error(str(exc), BAD_INPUT)
-    except Exception as exc:  # a failure of the run itself
-        return _error(f"run failed: {type(exc).__name__}: {exc}", FAILURE)
+    if args.resume:
+        if args.scene or args.set or args.duration is not None or args.resolution is not None:
+            return _error("--resume OUT takes no SCENE, --set, --duration or --resolution: "
+                          "the run continues with its own scene.toml", BAD_INPUT)
+        out = Path(args.resume)
+        print(f"resuming {out}", file=sys.stderr)
+        sim, summary = resume_simulation(
+            out, progress=not args.quiet,
+            check=None if args.no_size_check else (lambda s: _check_size(s, out)))
+    else:
+        if not args.scene:
+            return _error("run needs a SCENE (a .toml path or a built-in name; see "
+                          "'kazakami scenes') or --resume OUT", BAD_INPUT)
+        scene = _load(args)
+        out = Path(args.output or Path("runs") / scene.scene.name)
+        _refuse_own_scene_file(args.scene, out)
+        if not args.no_size_check:
+            _check_size(scene, out)
+        sim, summary = run_scene(scene, out, force=args.force, progress=not args.quiet,
+                                 on_settled=_print_settle)
     c = sim.counts()
     print(f"{'stopped' if summary.interrupted else 'finished'}: {summary.frames} frames, "
           f"{summary.steps} steps in {summary.wall_time:.1f} s; air {c['n_air']}, flame "
           f"{c['n_flame']}, pending {c['n_pending']} -> {out}")
     if summary.interrupted:
         print(f"continue with: kazakami run --resume {out}")
-        return INTERRUPTED
+        return 143 if summary.stopped_by == "SIGTERM" else INTERRUPTED
     return 0
+
+
+def _refuse_own_scene_file(source: str, out: Path) -> None:
+    """A run writes the resolved scene to OUT/scene.toml: never over the scene file it runs."""
+    target = out / "scene.toml"
+    if Path(source).is_file() and target.exists() and os.path.samefile(source, target):
+        raise BadInput(f"-o {out}: the run would write its resolved scene over {source}, the "
+                       "scene file it runs; choose another -o folder, or copy the scene file "
+                       "out of it first")
+
+
+def _check_size(scene, out: Path, frames_done: int = 0) -> None:
+    from .simulation import frame_count
+    from .size_guard import check_run
+
+    info = scene_info(scene)
+    check_run(scene, out, info["air"] + info["wall"] + info["flame"],
+              frame_count(scene) + 1 - frames_done)
 
 
 def _print_settle(sim) -> None:
@@ -83,6 +101,7 @@ def _print_settle(sim) -> None:
 def scene_info(scene) -> dict:
     """The numbers `kazakami info` prints."""
     from .lattice import lattice_for
+    from .size_guard import BYTES_PER_PARTICLE
 
     lat = lattice_for(scene)
     air, wall = lat.counts()
@@ -106,11 +125,7 @@ def scene_info(scene) -> dict:
 
 
 def cmd_info(args) -> int:
-    try:
-        scene = _load(args)
-    except SceneError as exc:
-        return _error(str(exc), BAD_INPUT)
-    info = scene_info(scene)
+    info = scene_info(_load(args))
     if args.json:
         print(json.dumps(info, indent=2))
         return 0
@@ -128,6 +143,7 @@ def cmd_info(args) -> int:
 
 
 def cmd_scenes(args) -> int:
+    from .scene import builtin_names, load_scene
     from .scene.paper import TABLE1_RUNS
 
     print("built-in scenes (kazakami's defaults: settled atmosphere, smoothed upwind inflow):")
@@ -147,6 +163,7 @@ def cmd_demo(args) -> int:
     args.resume = None
     args.duration = None
     args.resolution = None
+    args.no_size_check = False
     args.output = args.output or "runs/demo"
     status = cmd_run(args)
     if status != 0 or args.no_render:
@@ -162,30 +179,25 @@ def cmd_demo(args) -> int:
 
 def cmd_experiment(args) -> int:
     from .analysis.errors import AnalysisError
-    from .experiment import ExperimentError, plan_for, run_experiment
+    from .experiment import plan_for, run_experiment
     from .experiment.execute import ExperimentInterrupted
     from .experiment.report import write_experiment_report
-    from .runner import OutputFolderError
 
     try:
         plan = plan_for(args.experiment)
     except KeyError as exc:
         return _error(exc.args[0], BAD_INPUT)
-    if args.jobs < 1:
-        return _error(f"--jobs: expected a whole number >= 1, got {args.jobs}", BAD_INPUT)
     resolution = 1.0 if args.resolution is None else args.resolution
     out = Path(args.output or Path("experiments") / (
         plan.name if resolution == 1.0 else f"{plan.name}-r{resolution:g}"))
     overrides = list(args.set or [])
     if args.duration is not None:
-        overrides.append(f"scene.duration={args.duration}")
+        overrides.append(f"scene.duration={args.duration!r}")
     try:
         folders = run_experiment(plan, out, resolution=resolution, jobs=args.jobs,
                                  overrides=overrides, progress=not args.quiet)
         report = write_experiment_report(plan, folders, out / "report", resolution=resolution,
                                          sheets=not args.no_sheets)
-    except (SceneError, ExperimentError, OutputFolderError) as exc:
-        return _error(str(exc), BAD_INPUT)
     except ExperimentInterrupted as exc:
         print(f"kazakami: experiment stopped ({exc}); run the same command to continue",
               file=sys.stderr)
@@ -196,6 +208,40 @@ def cmd_experiment(args) -> int:
     return 0
 
 
+# ----------------------------------------------------------------------------- flag values
+def _number(text: str, what: str, valid, hint: str) -> float:
+    """A finite number from a flag, or an argparse error naming what is valid."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and valid(value)):
+        raise argparse.ArgumentTypeError(f"{text!r} is not {what}; valid: {hint}")
+    return value
+
+
+def _seconds(text: str) -> float:
+    return _number(text, "a duration", lambda v: v > 0, "a number of seconds > 0")
+
+
+def _resolution(text: str) -> float:
+    return _number(text, "a resolution", lambda v: 0 < v <= 1, "a number F with 0 < F <= 1")
+
+
+def _jobs(text: str) -> int:
+    if not text.strip().isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of jobs; valid: a whole "
+                                         "number >= 1")
+    return int(text)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse answering bad flags in the one-line form of every other error."""
+
+    def error(self, message: str):
+        self.exit(BAD_INPUT, f"kazakami: error: {message} (see '{self.prog} --help')\n")
+
+
 # ----------------------------------------------------------------------------- parser
 def _add_scene_args(p: argparse.ArgumentParser, scene_required: bool = True) -> None:
     p.add_argument("scene", nargs=None if scene_required else "?", metavar="SCENE",
@@ -203,14 +249,14 @@ def _add_scene_args(p: argparse.ArgumentParser, scene_required: bool = True) -> 
     p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
                    help="override a scene key (TOML value syntax), e.g. --set scene.duration=2 "
                         "or --set 'explosion[0].count=500'; repeatable")
-    p.add_argument("--resolution", type=float, metavar="F",
+    p.add_argument("--resolution", type=_resolution, metavar="F",
                    help="coarser preview, 0 < F <= 1: particles 1/F^3 heavier (radius and "
                         "spacing x 1/F), flame counts x F^3, c_int and c_vis x 1/F^3 "
                         "(docs/reproduction.md)")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="kazakami",
         description="Explosion animations with a particle method and the upwind inflow "
                     "boundary condition.")
@@ -222,10 +268,15 @@ def build_parser() -> argparse.ArgumentParser:
                                      "into OUT.")
     _add_scene_args(run, scene_required=False)
     run.add_argument("-o", "--output", metavar="OUT", help="output folder (default runs/NAME)")
-    run.add_argument("--duration", type=float, metavar="T", help="simulated seconds (overrides "
-                     "scene.duration)")
+    run.add_argument("--duration", type=_seconds, metavar="T", help="simulated seconds "
+                     "(overrides scene.duration)")
     run.add_argument("--resume", metavar="OUT", help="continue the stopped run in OUT")
-    run.add_argument("--force", action="store_true", help="replace a run already in OUT")
+    run.add_argument("--force", action="store_true",
+                     help="replace a run already in OUT (it is moved aside, and deleted once the "
+                          "new run has written its first frame; put back if the new run fails "
+                          "or is stopped before)")
+    run.add_argument("--no-size-check", action="store_true",
+                     help="run even when the memory or disk estimate exceeds what is available")
     run.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     run.set_defaults(func=cmd_run)
 
@@ -260,11 +311,11 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("experiment", metavar="EXPERIMENT", help="fig9 or fig8")
     experiment.add_argument("-o", "--output", metavar="OUT",
                             help="experiment folder (default experiments/NAME[-rF])")
-    experiment.add_argument("--resolution", type=float, metavar="F",
+    experiment.add_argument("--resolution", type=_resolution, metavar="F",
                             help="coarser runs, 0 < F <= 1 (as for 'run')")
-    experiment.add_argument("--jobs", type=int, default=1, metavar="N",
+    experiment.add_argument("--jobs", type=_jobs, default=1, metavar="N",
                             help="runs in parallel processes (numba threads split among them)")
-    experiment.add_argument("--duration", type=float, metavar="T",
+    experiment.add_argument("--duration", type=_seconds, metavar="T",
                             help="simulated seconds of every run (default: the paper's)")
     experiment.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
                             help="override a key in every run's scene; repeatable")
@@ -285,15 +336,35 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    """Run one command; every failure is answered in one line and an exit status."""
+    import signal
+
+    from .interrupts import exit_status, install
+
     try:
+        previous = signal.getsignal(signal.SIGTERM)
+        install()
+    except ValueError:  # not the main thread (an embedding application): signals stay its own
+        previous = None
+    try:
+        parser = build_parser()
         args = parser.parse_args(argv)
+        if not getattr(args, "func", None):
+            parser.print_help()
+            return BAD_INPUT
+        return args.func(args)
     except SystemExit as exc:  # argparse: 2 on bad flags, 0 on --help
-        return int(exc.code or 0)
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return BAD_INPUT
-    return args.func(args)
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else BAD_INPUT)
+    except KeyboardInterrupt as exc:
+        status = exit_status(exc)
+        print(f"kazakami: stopped by {'SIGTERM' if status == 143 else 'Ctrl-C'}",
+              file=sys.stderr)
+        return status
+    except Exception as exc:
+        return answer(exc)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -51,9 +51,12 @@ class Lattice:
         return mask
 
     def counts(self) -> tuple[int, int]:
-        """(air, wall) particle counts of the placement."""
-        wall = int(self.wall_mask().sum())
-        return int(np.prod(self.positions_per_axis)) - wall, wall
+        """(air, wall) particle counts of the placement, without placing it: air fills the
+        positions off the wall faces, per axis all but one per wall face."""
+        total = math.prod(self.positions_per_axis)
+        air = math.prod(max(0, m - sum(f[0] == a for f in self.walls))
+                        for a, m in zip("xyz", self.positions_per_axis))
+        return air, total - air
 
     def positions(self) -> tuple[np.ndarray, np.ndarray]:
         """Air and wall positions, each (N, 3) float64, in x-major lattice order."""

@@ -1,4 +1,5 @@
-"""The simulation: initial state, the time step as a recipe of named stages, and the run loop.
+"""The simulation: initial state and the time step as a recipe of named stages (running it into
+an output folder is `kazakami.runner`'s).
 
 One step (DESIGN "One step, as a recipe"):
 1. emit      explosion sources add the flames due by now (§6)
@@ -20,6 +21,7 @@ import numpy as np
 
 from .boundaries import StepContext, StepEvents, build_rules, complete_inflow, open_faces
 from .explosions import FlameSource
+from .io.checkpoint import read_checkpoint
 from .lattice import lattice_for
 from .neighbors import bin_particles
 from .particles import AIR, WALL, Particles
@@ -57,24 +59,16 @@ class SettleSummary:
     cached: bool = False
 
 
-@dataclass
-class RunSummary:
-    steps: int = 0
-    frames: int = 0
-    wall_time: float = 0.0
-    interrupted: bool = False
-    settle: SettleSummary = field(default_factory=SettleSummary)
-
-
 def frame_count(scene: Scene) -> int:
     """Frames after frame 0 of a run of `scene`: the last lands on `round(duration * fps) / fps`."""
     return max(1, int(round(scene.scene.duration * scene.scene.fps)))
 
 
 class Simulation:
-    """A scene's particles and clock. `step()` advances one adaptive step; `run(out)` writes
-    frames, the log and checkpoints. Particle arrays are readable as `sim.particles.position`
-    etc. (rows are re-sorted into cell order every step; use `id` to follow a particle)."""
+    """A scene's particles and clock. `step()` advances one adaptive step; `kazakami.run(sim,
+    out)` writes frames, the log and checkpoints. Particle arrays are readable as
+    `sim.particles.position` etc. (rows are re-sorted into cell order every step; use `id` to
+    follow a particle)."""
 
     def __init__(self, scene: Scene, *, cache_dir=None, progress: bool = False,
                  _state: dict | None = None):
@@ -227,20 +221,16 @@ class Simulation:
         self.settle = SettleSummary(**meta["settle"])
 
     @classmethod
-    def from_checkpoint(cls, scene: Scene, path: Path) -> Simulation:
-        from .io.checkpoint import read_checkpoint
-
-        arrays, meta = read_checkpoint(path)
+    def from_state(cls, scene: Scene, arrays: dict, meta: dict) -> Simulation:
+        """The simulation that `checkpoint_state()` returned (arrays, meta) for."""
         return cls(scene, _state={"arrays": arrays, "meta": meta})
 
-    # ------------------------------------------------------------------ running
+    @classmethod
+    def from_checkpoint(cls, scene: Scene, path: Path) -> Simulation:
+        return cls.from_state(scene, *read_checkpoint(path))
+
+    # ------------------------------------------------------------------ frames
     @property
     def n_frames(self) -> int:
         """Frames after frame 0 (`frame_count`)."""
         return frame_count(self.scene)
-
-    def run(self, out, *, progress: bool = True, resume: bool = False) -> RunSummary:
-        """Run to the scene's duration, writing into folder `out` (see `kazakami.io`)."""
-        from .runner import run_simulation
-
-        return run_simulation(self, Path(out), progress=progress, resume=resume)

@@ -8,7 +8,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from kazakami import Simulation, load_scene
+from kazakami import Simulation, load_scene, run
 
 
 def make_run(out: Path, size=(4, 4, 4), fps: float = 10, duration: float = 0.4,
@@ -25,7 +25,7 @@ def make_run(out: Path, size=(4, 4, 4), fps: float = 10, duration: float = 0.4,
     threads = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
-        Simulation(scene).run(out, progress=False)
+        run(Simulation(scene), out, progress=False)
     finally:
         numba.set_num_threads(threads)
     return out

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from ..size_guard import check_memory
 from . import metrics as m
 from .errors import AnalysisError
 from .runs import Run, read_fields, read_run
@@ -39,6 +40,9 @@ class FrameMeasure:
     n_air: int  # air in the region, pending excluded
     counts: dict  # whole box: n_air (not pending), n_flame, n_wall, n_pending
     field: np.ndarray  # flat voxel field F over the region
+
+
+BYTES_PER_VOXEL = 32  # float64 fields of the reference and of a run, and their difference
 
 
 def measure_frame(frame: dict, upper, direction, ambient: float, voxel: float) -> FrameMeasure:
@@ -386,6 +390,9 @@ def compare_runs(runs, reference=None, after: float = 0.5, voxel: float = 1.0, d
     _check_fps(loaded)
     ref = _reference_index(reference, loaded)
     region = m.common_region([r.domain_size for r in loaded])
+    voxels = float(np.prod(np.maximum(np.ceil(np.asarray(region, float) / voxel), 1)))
+    check_memory(voxels * BYTES_PER_VOXEL,
+                 f"--voxel {voxel:g}: a discrepancy grid of {voxels:.3g} voxels", override=None)
     directions = [_direction_of(r, direction) for r in loaded]
 
     warnings = [f"run {r.path} is unfinished: its last frame is not the end of the scene"

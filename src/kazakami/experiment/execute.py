@@ -59,8 +59,7 @@ def run_state(out: Path, scene) -> str:
 def run_one(name: str, out: str, resolution: float, overrides: list[str], progress: bool,
             threads: int | None = None) -> dict:
     """Bring the run of scene `name` in folder `out` to its end (see the module docstring)."""
-    from ..runner import prepare_output, resume_simulation
-    from ..simulation import Simulation
+    from ..runner import resume_simulation, run_scene
 
     if threads:
         import numba
@@ -74,8 +73,7 @@ def run_one(name: str, out: str, resolution: float, overrides: list[str], progre
     if state == "stopped":
         _, summary = resume_simulation(out, progress=progress)
     else:
-        prepare_output(out, force=True)
-        summary = Simulation(scene, progress=progress).run(out, progress=progress)
+        _, summary = run_scene(scene, out, force=True, progress=progress)
     return {"name": name, "state": state, "interrupted": summary.interrupted}
 
 

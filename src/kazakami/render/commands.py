@@ -9,7 +9,7 @@ and returns 2 instead of raising.
 from __future__ import annotations
 
 import argparse
-import sys
+import math
 
 from .frames import RenderError, read_run
 
@@ -68,8 +68,9 @@ def _vec3(text: str, what: str) -> tuple[float, float, float]:
         vals = tuple(float(v) for v in text.split(","))
     except ValueError:
         vals = ()
-    if len(vals) != 3:
-        raise RenderError(f"bad {what} {text!r}: expected three comma-separated numbers X,Y,Z")
+    if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
+        raise RenderError(f"{what}: {text!r} is not a point; valid: three finite "
+                          "comma-separated numbers X,Y,Z")
     return vals  # type: ignore[return-value]
 
 
@@ -93,8 +94,9 @@ def _camera_updates(spec: str | None) -> dict:
 
 
 def _fail(cmd: str, exc: Exception) -> int:
-    print(f"kazakami {cmd}: error: {exc}", file=sys.stderr)
-    return 2
+    from ..cli_errors import BAD_INPUT, error
+
+    return error(str(exc), BAD_INPUT)
 
 
 def _settings_for(args, base):
@@ -122,11 +124,14 @@ def _settings_for(args, base):
 
 
 def run_render(args) -> int:
+    from ..size_guard import check_image
     from .run import render_run
 
     try:
         info = read_run(args.out)
         settings = _settings_for(args, info.settings)
+        check_image(args.width or settings.width, args.height or settings.height,
+                    "--width/--height: one image")
         paths = render_run(
             args.out,
             settings=settings,
@@ -138,8 +143,6 @@ def run_render(args) -> int:
             skip_existing=args.skip_existing,
         )
     except RenderError as exc:
-        return _fail("render", exc)
-    except OSError as exc:  # unwritable folder, disk full, ...
         return _fail("render", exc)
     if not args.quiet:
         where = paths[0].parent if paths else args.out
@@ -168,11 +171,14 @@ def run_sheet(args) -> int:
             rerender=args.rerender,
             progress=not args.quiet,
         )
-    except (RenderError, OSError) as exc:
+    except RenderError as exc:
         return _fail("sheet", exc)
     if not args.quiet:
         print(f"wrote {out}")
     return 0
+
+
+MAX_SIDE = 8192  # pixels, as the [render] table allows
 
 
 def _positive_int(text: str) -> int:
@@ -180,8 +186,8 @@ def _positive_int(text: str) -> int:
         v = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if v < 8:
-        raise argparse.ArgumentTypeError(f"{v} is too small (at least 8 pixels)")
+    if not 8 <= v <= MAX_SIDE:
+        raise argparse.ArgumentTypeError(f"{v} pixels; valid: 8 to {MAX_SIDE}")
     return v
 
 
@@ -190,8 +196,8 @@ def _positive_float(text: str) -> float:
         v = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not v > 0:
-        raise argparse.ArgumentTypeError(f"{v} must be positive")
+    if not (v > 0 and math.isfinite(v)):
+        raise argparse.ArgumentTypeError(f"{v}; valid: a finite number > 0")
     return v
 
 

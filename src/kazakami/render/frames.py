@@ -8,6 +8,7 @@ Layout::
 
 from __future__ import annotations
 
+import math
 import re
 import tomllib
 from dataclasses import dataclass
@@ -72,6 +73,12 @@ def load_frame(path) -> dict:
     return data
 
 
+def one_line(exc: ValidationError) -> str:
+    """A settings validation error as `key: message` items on one line."""
+    return "; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg'].lower()}, got {e['input']!r}"
+                     for e in exc.errors())
+
+
 def read_run(run_dir) -> RunInfo:
     """Read ``scene.toml`` (optional) of a run: name, fps and render settings."""
     run_dir = Path(run_dir)
@@ -88,11 +95,11 @@ def read_run(run_dir) -> RunInfo:
     try:
         settings = RenderSettings.model_validate(doc.get("render", {}))
     except ValidationError as exc:
-        raise RenderError(f"bad [render] table in {scene_file}:\n{exc}") from exc
+        raise RenderError(f"bad [render] table in {scene_file}: {one_line(exc)}") from exc
     fps = settings.fps or scene.get("fps") or 30.0
     try:
         fps = float(fps)
-        if fps <= 0:
+        if not 0 < fps < math.inf:
             raise ValueError
     except (TypeError, ValueError):
         raise RenderError(f"bad [scene] fps in {scene_file}: {scene.get('fps')!r}") from None

@@ -10,7 +10,7 @@ from pydantic import ValidationError
 from tqdm import tqdm
 
 from .frame import render_frame
-from .frames import RenderError, list_frames, load_frame, read_run
+from .frames import RenderError, list_frames, load_frame, one_line, read_run
 from .movie import write_movie
 from .selection import parse_frames, select_frames
 from .settings import RenderSettings
@@ -31,7 +31,7 @@ def override(settings: RenderSettings, **updates) -> RenderSettings:
     try:
         return RenderSettings.model_validate(data)
     except ValidationError as exc:
-        raise RenderError(f"bad render settings:\n{exc}") from None
+        raise RenderError(f"bad render settings: {one_line(exc)}") from None
 
 
 def resolve_frames(run_dir, frames) -> dict[int, Path]:

@@ -18,6 +18,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
+from ..numbers import STRICT_NUMBERS, check_number
+
 Vec3 = tuple[float, float, float]
 Colour = tuple[float, float, float]
 
@@ -39,7 +41,9 @@ DEFAULT_RAMP: list[tuple[float, float, float, float]] = [
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", **STRICT_NUMBERS)
+
+    _numbers = field_validator("*", mode="before")(check_number)
 
 
 class CameraSettings(_Strict):

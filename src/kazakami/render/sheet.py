@@ -13,6 +13,7 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 from tqdm import tqdm
 
+from ..size_guard import check_image, check_memory
 from .frame import render_frame
 from .frames import RenderError, list_frames, load_frame, read_run
 from .run import override
@@ -120,6 +121,8 @@ def contact_sheet(
 
     W = label_w + len(numbers) * (tw + pad) + pad
     H = head_h + len(runs) * (th + pad) + pad
+    check_image(tw, th, "--tile-width/--tile-height: one tile")
+    check_memory(3.0 * W * H, f"the sheet ({W} x {H} pixels, RGB)", override=None)
     sheet = Image.new("RGB", (W, H), _PAPER)
     draw = ImageDraw.Draw(sheet)
 

@@ -49,10 +49,11 @@ def _resolve_source(path_or_name: str | Path) -> tuple[dict, str]:
     label = str(path_or_name)
     p = Path(path_or_name)
     if p.is_file() or p.suffix == ".toml" or "/" in label:
+        if p.is_dir():
+            raise SceneError([f"{p} is a folder, not a scene file (.toml)"], label)
         if not p.is_file():
             raise SceneError([f"no such scene file: {p}"], label)
-        text = p.read_text()
-        return _parse(text, label), label
+        return _parse(_read_text(p, label), label), label
     text = _builtin_text(label)
     setting = None
     if text is None and "-" in label:
@@ -71,6 +72,18 @@ def _resolve_source(path_or_name: str | Path) -> tuple[dict, str]:
         apply_paper_rules(raw, setting)
         raw.setdefault("scene", {})["name"] = label
     return raw, f"built-in scene {label}"
+
+
+def _read_text(path: Path, label: str) -> str:
+    """The file's text; a binary or non-UTF-8 file is a `SceneError` (OSError passes)."""
+    data = path.read_bytes()
+    if b"\0" in data:
+        raise SceneError([f"{path} is a binary file, not a scene file (TOML text)"], label)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise SceneError([f"{path} is not UTF-8 text (byte {exc.start}); a scene file is TOML "
+                          "in UTF-8"], label) from None
 
 
 def _parse(text: str, label: str) -> dict:
@@ -118,21 +131,34 @@ def apply_overrides(raw: dict, overrides: Iterable[str] | Mapping[str, Any]) -> 
         items = [parse_override(o) for o in overrides]
     for path, value in items:
         node: Any = raw
-        for i, part in enumerate(path[:-1]):
-            nxt = path[i + 1]
-            if isinstance(part, int):
-                if not isinstance(node, list) or part >= len(node):
-                    raise SceneError([f"--set {_dotted(path)}: no entry [{part}] "
-                                      f"(there are {len(node) if isinstance(node, list) else 0})"],
-                                     "command line")
+        for i, part in enumerate(path):
+            _check_step(node, part, path, i)
+            if i == len(path) - 1:
+                node[part] = value
+            elif isinstance(part, int):
                 node = node[part]
             else:
-                node = node.setdefault(part, [] if isinstance(nxt, int) else {})
-        last = path[-1]
-        if isinstance(last, int) and (not isinstance(node, list) or last >= len(node)):
-            raise SceneError([f"--set {_dotted(path)}: no entry [{last}]"], "command line")
-        node[last] = value
+                node = node.setdefault(part, [] if isinstance(path[i + 1], int) else {})
     return raw
+
+
+def _check_step(node, part, path, i) -> None:
+    """Refuse an override path that indexes a table by number, a list by name, or steps into a
+    value that is neither."""
+    where = _dotted(path[:i]) or "the scene"
+    if isinstance(part, int):
+        if not isinstance(node, list):
+            raise SceneError([f"--set {_dotted(path)}: {where} is not a list, so it has no "
+                              f"entry [{part}]"], "command line")
+        if part >= len(node):
+            raise SceneError([f"--set {_dotted(path)}: no entry [{part}] in {where} (there are "
+                              f"{len(node)})"], "command line")
+    elif isinstance(node, list):
+        raise SceneError([f"--set {_dotted(path)}: {where} is a list: address an entry as "
+                          f"{where}[0].{part}"], "command line")
+    elif not isinstance(node, dict):
+        raise SceneError([f"--set {_dotted(path)}: {where} is a value ({node!r}), not a table "
+                          "with keys"], "command line")
 
 
 def _split(key: str) -> list[str | int]:
@@ -190,8 +216,11 @@ def _unknown_key_hint(raw: dict, loc: tuple) -> str:
     return "; valid keys: " + ", ".join(_known_keys(model))
 
 
-def validate_scene(raw: dict, label: str = "scene") -> Scene:
-    """Validate a raw TOML dict into a `Scene` or raise `SceneError` listing every problem."""
+def validate_scene(raw: dict, label: str = "scene",
+                   blame: Mapping[tuple, str] | None = None) -> Scene:
+    """Validate a raw TOML dict into a `Scene` or raise `SceneError` listing every problem.
+    `blame` maps key paths to the flag that set them (`--set k=v`), which then leads the
+    problem's message."""
     try:
         return Scene.model_validate(raw)
     except pydantic.ValidationError as exc:
@@ -202,8 +231,35 @@ def validate_scene(raw: dict, label: str = "scene") -> Scene:
             msg = _format_error(err)
             if err["type"] == "extra_forbidden":
                 msg += _unknown_key_hint(raw, err["loc"])
-            problems.append(msg)
+            flag = _flag_for(err["loc"], blame or {})
+            problems.append(f"{flag}: {msg}" if flag else msg)
         raise SceneError(problems, label) from None
+
+
+def _flag_for(loc: tuple, blame: Mapping[tuple, str]) -> str | None:
+    """The flag that set the key at `loc` or a table above it (the longest match)."""
+    for n in range(len(loc), 0, -1):
+        if loc[:n] in blame:
+            return blame[loc[:n]]
+    return None
+
+
+def _coarsened(scene: Scene, resolution, label: str) -> Scene:
+    """`at_resolution`, with what it makes of the scene validated again: a tiny factor makes
+    masses and `c_int` overflow."""
+    try:
+        coarse = at_resolution(scene, resolution)
+    except OverflowError:
+        coarse = None
+    if coarse is not None and coarse is not scene:
+        try:
+            Scene.model_validate(coarse.model_dump())
+        except pydantic.ValidationError:
+            coarse = None
+    if coarse is None:
+        raise SceneError([f"--resolution: {resolution!r} is too small: particles 1/F^3 times "
+                          "heavier overflow the numbers; valid: 0 < F <= 1, e.g. 0.1"], label)
+    return coarse
 
 
 def load_scene(path_or_name: str | Path, overrides: Iterable[str] | Mapping[str, Any] = (),
@@ -215,4 +271,6 @@ def load_scene(path_or_name: str | Path, overrides: Iterable[str] | Mapping[str,
     """
     raw, label = _resolve_source(path_or_name)
     apply_overrides(raw, overrides)
-    return at_resolution(validate_scene(raw, label), resolution)
+    blame = {} if isinstance(overrides, Mapping) else {
+        tuple(parse_override(o)[0]): f"--set {o}" for o in overrides}
+    return _coarsened(validate_scene(raw, label, blame), resolution, label)

@@ -6,6 +6,7 @@ reference for scene keys. Unknown keys and bad values are errors that name the k
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Literal
 
 from pydantic import (
@@ -13,9 +14,11 @@ from pydantic import (
     BeforeValidator,
     ConfigDict,
     Field,
+    field_validator,
     model_validator,
 )
 
+from ..numbers import STRICT_NUMBERS, check_number
 from ..render.settings import RenderSettings
 
 SCHEMA_VERSION = 1
@@ -33,6 +36,12 @@ def _vec3(value):
     for v in value:
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise ValueError(f"expected 3 numbers, got {v!r} among them")
+        try:
+            finite = math.isfinite(v)
+        except OverflowError:  # an integer past the floats
+            finite = False
+        if not finite:
+            raise ValueError(f"expected 3 finite numbers, got {v!r} among them")
         out.append(float(v))
     return tuple(out)
 
@@ -43,7 +52,9 @@ NonNegative = Annotated[float, Field(ge=0)]
 
 
 class _Table(BaseModel):
-    model_config = ConfigDict(extra="forbid", validate_default=True)
+    model_config = ConfigDict(extra="forbid", validate_default=True, **STRICT_NUMBERS)
+
+    _numbers = field_validator("*", mode="before")(check_number)  # finite, not bool or text
 
 
 class SceneInfo(_Table):
@@ -53,7 +64,14 @@ class SceneInfo(_Table):
     description: str = ""
     duration: Positive = 10.0  # simulated seconds
     fps: Positive = 30.0  # output frames per simulated second
-    seed: int = 1  # seeds settle, explosions and inflow: same seed, same run
+    seed: Annotated[int, Field(ge=0)] = 1  # seeds settle, explosions, inflow: same seed, same run
+
+    @model_validator(mode="after")
+    def _frames_countable(self):
+        if not math.isfinite(self.duration * self.fps):
+            raise ValueError(f"duration x fps: {self.duration} x {self.fps} frames is not a "
+                             "number; valid: a finite count of frames")
+        return self
 
 
 class Domain(_Table):
@@ -81,6 +99,14 @@ class Air(_Table):
     #                                    the melting §4 lattice (kazakami.settle.packing)
     settle_tolerance: Positive = 0.01  # stop FIRE below this largest acceleration
     perturbation: NonNegative = 1e-3  # seeded displacement before the settle, in spacings
+
+    @field_validator("spacing_factor")
+    @classmethod
+    def _second_neighbours_out_of_range(cls, v):
+        if v * math.sqrt(2.0) < 1.0:  # the lattice's rest density assumes it (physics.terms)
+            raise ValueError(f"{v} lets second neighbours (at s sqrt 2) interact; valid: "
+                             "1/sqrt(2) = 0.7071 <= spacing_factor < 1")
+        return v
 
 
 class Model(_Table):
@@ -267,6 +293,25 @@ class Scene(_Table):
                         f"explosion[{i}].position: {axis} = {p} is outside the domain "
                         f"[0, {L}]"
                     )
+        return self
+
+    @model_validator(mode="after")
+    def _air_radius_representable(self):
+        volume = 3.0 * self.model.k * self.air.mass * self.air.temperature / (4.0 * math.pi)
+        if not 0.0 < volume < math.inf:  # the lattice spacing 2 r c_dis would be 0 or inf
+            raise ValueError(f"air.mass: the air radius (3 k m T / 4 pi)^(1/3) of mass "
+                             f"{self.air.mass}, k {self.model.k} and temperature "
+                             f"{self.air.temperature} is not a positive number; valid: "
+                             "values whose product is a normal float")
+        return self
+
+    @model_validator(mode="after")
+    def _explosions_fit(self):
+        for i, e in enumerate(self.explosion):
+            if e.radius > max(self.domain.size):
+                raise ValueError(
+                    f"explosion[{i}].radius: {e.radius} is larger than the domain (longest side "
+                    f"{max(self.domain.size)}), so nearly every flame would be emitted outside it")
         return self
 
     def to_toml_dict(self) -> dict:
