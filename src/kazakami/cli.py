@@ -367,5 +367,16 @@ def main(argv: list[str] | None = None) -> int:
             signal.signal(signal.SIGTERM, previous)
 
 
+def entry() -> None:
+    """The `kazakami` program: `main()`, then an exit that a late signal cannot turn into a
+    traceback or another status (a second Ctrl-C often lands while Python shuts down)."""
+    import signal
+
+    status = main()
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, signal.SIG_IGN)
+    sys.exit(status)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    entry()

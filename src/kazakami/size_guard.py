@@ -8,6 +8,7 @@ Reusable by every command that sizes memory or files up front: `check_memory(byt
 
 from __future__ import annotations
 
+import math
 import os
 import shutil
 from pathlib import Path
@@ -27,6 +28,14 @@ class TooLarge(ValueError):
 
 def _gib(n: float) -> str:
     return f"{n / 2**30:,.1f} GiB"
+
+
+def _bytes(n) -> float:
+    """`n` as a float (an integer past the floats is infinite)."""
+    try:
+        return float(n)
+    except OverflowError:
+        return math.inf
 
 
 def available_memory() -> int:
@@ -51,7 +60,7 @@ def free_disk(folder: Path) -> int:
 
 def check_memory(need: float, what: str, override: str | None = OVERRIDE_FLAG) -> None:
     """Refuse `need` bytes of memory when more than the machine has available."""
-    have = available_memory()
+    have, need = available_memory(), _bytes(need)
     if need > have:
         hint = f"; {override} runs it anyway" if override else ""
         raise TooLarge(f"{what}: needs about {_gib(need)} of memory, but {_gib(have)} is "
@@ -60,7 +69,7 @@ def check_memory(need: float, what: str, override: str | None = OVERRIDE_FLAG) -
 
 def check_disk(folder: Path, need: float, what: str, override: str | None = OVERRIDE_FLAG) -> None:
     """Refuse writing about `need` bytes into `folder` when its disk has less free."""
-    have = free_disk(folder)
+    have, need = free_disk(folder), _bytes(need)
     if need > have:
         hint = f"; {override} runs it anyway" if override else ""
         raise TooLarge(f"{what}: needs about {_gib(need)} of disk in {folder}, but {_gib(have)} "
@@ -79,7 +88,12 @@ def check_image(width: int, height: int, what: str, copies: int = 1) -> None:
 def check_run(scene, out: Path, particles: int, frames: int) -> None:
     """A run of `particles` (air, wall and every flame) writing `frames` more frames into `out`."""
     check_memory(particles * BYTES_PER_PARTICLE,
-                 f"scene {scene.scene.name} ({particles:,} particles)")
+                 f"scene {scene.scene.name} ({_count(particles)} particles)")
     check_disk(out, particles * (frames * FRAME_BYTES_PER_PARTICLE
                                  + 2 * CHECKPOINT_BYTES_PER_PARTICLE),
-               f"scene {scene.scene.name} ({frames} frames of {particles:,} particles)")
+               f"scene {scene.scene.name} ({_count(frames)} frames of {_count(particles)} "
+               "particles)")
+
+
+def _count(n: int) -> str:
+    return f"{n:,}" if n < 10**12 else f"{_bytes(n):.3g}"

@@ -231,17 +231,28 @@ def validate_scene(raw: dict, label: str = "scene",
             msg = _format_error(err)
             if err["type"] == "extra_forbidden":
                 msg += _unknown_key_hint(raw, err["loc"])
-            flag = _flag_for(err["loc"], blame or {})
+            flag = _flag_for(err["loc"] or _leading_key(msg), blame or {})
             problems.append(f"{flag}: {msg}" if flag else msg)
         raise SceneError(problems, label) from None
 
 
 def _flag_for(loc: tuple, blame: Mapping[tuple, str]) -> str | None:
-    """The flag that set the key at `loc` or a table above it (the longest match)."""
+    """The flag that set the key at `loc` or a table above it (the longest match), else one
+    that set a key inside the table at `loc` (a check of the whole table failed)."""
     for n in range(len(loc), 0, -1):
         if loc[:n] in blame:
             return blame[loc[:n]]
-    return None
+    inside = [flag for path, flag in blame.items() if loc and path[:len(loc)] == loc]
+    return inside[0] if inside else None
+
+
+def _leading_key(msg: str) -> tuple:
+    """The key path a whole-scene check's message starts with (`explosion[0].radius: ...`)."""
+    key = msg.partition(":")[0]
+    try:
+        return tuple(_split(key)) if re.fullmatch(r"[\w\[\].-]+", key) else ()
+    except SceneError:
+        return ()
 
 
 def _coarsened(scene: Scene, resolution, label: str) -> Scene:

@@ -7,6 +7,7 @@ reference for scene keys. Unknown keys and bad values are errors that name the k
 from __future__ import annotations
 
 import math
+import sys
 from typing import Annotated, Literal
 
 from pydantic import (
@@ -298,7 +299,7 @@ class Scene(_Table):
     @model_validator(mode="after")
     def _air_radius_representable(self):
         volume = 3.0 * self.model.k * self.air.mass * self.air.temperature / (4.0 * math.pi)
-        if not 0.0 < volume < math.inf:  # the lattice spacing 2 r c_dis would be 0 or inf
+        if not sys.float_info.min <= volume < math.inf:  # a spacing 2 r c_dis of 0 or inf
             raise ValueError(f"air.mass: the air radius (3 k m T / 4 pi)^(1/3) of mass "
                              f"{self.air.mass}, k {self.model.k} and temperature "
                              f"{self.air.temperature} is not a positive number; valid: "
