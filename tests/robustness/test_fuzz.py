@@ -1,6 +1,8 @@
 """Property-based tests: random scene documents, TOML texts and `--set` overrides never give a
 traceback, and `kazakami info` answers each with exit status 0 or 2 (no simulation runs)."""
 
+import contextlib
+
 import tomli_w
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -60,10 +62,8 @@ def test_random_documents_validate_or_raise_scene_error(doc):
 def test_random_toml_text_loads_or_raises_scene_error(tmp_path_factory, text):
     path = tmp_path_factory.getbasetemp() / "fuzz.toml"
     path.write_text(text, encoding="utf-8", errors="surrogateescape")
-    try:
+    with contextlib.suppress(SceneError):  # anything else fails the test
         load_scene(path)
-    except SceneError:
-        pass
 
 
 def _toml_value(value) -> str:

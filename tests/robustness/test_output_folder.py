@@ -6,8 +6,17 @@ import subprocess
 import sys
 
 import pytest
-from robustness_helpers import SIGINT, SIGKILL, SIGTERM, kazakami, snapshot, start, stop, tiny_scene
-from robustness_helpers import wait_for
+from robustness_helpers import (
+    SIGINT,
+    SIGKILL,
+    SIGTERM,
+    kazakami,
+    snapshot,
+    start,
+    stop,
+    tiny_scene,
+    wait_for,
+)
 
 from kazakami.cli import main
 from kazakami.io.lock import LOCK_NAME, RunLock

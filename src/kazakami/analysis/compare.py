@@ -390,7 +390,7 @@ def compare_runs(runs, reference=None, after: float = 0.5, voxel: float = 1.0, d
     _check_fps(loaded)
     ref = _reference_index(reference, loaded)
     region = m.common_region([r.domain_size for r in loaded])
-    voxels = float(np.prod(np.maximum(np.ceil(np.asarray(region, float) / voxel), 1)))
+    voxels = math.prod(max(1.0, float(u) / voxel) for u in region)  # floats: inf, no warning
     check_memory(voxels * BYTES_PER_VOXEL,
                  f"--voxel {voxel:g}: a discrepancy grid of {voxels:.3g} voxels", override=None)
     directions = [_direction_of(r, direction) for r in loaded]

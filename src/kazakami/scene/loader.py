@@ -60,6 +60,8 @@ def _resolve_source(path_or_name: str | Path) -> tuple[dict, str]:
         base, _, setting = label.rpartition("-")
         if setting in SETTING_NAMES:
             text = _builtin_text(base)
+    if text is None and p.is_dir():
+        raise SceneError([f"{p} is a folder, not a scene file (.toml)"], label)
     if text is None:
         raise SceneError(
             [f"no scene file or built-in scene named {label!r}; built-in scenes: "
