@@ -19,11 +19,7 @@ from pathlib import Path
 from . import __version__
 from .cli_errors import BAD_INPUT, FAILURE, BadInput, answer, error
 
-INTERRUPTED = 130
-
-
-def _error(msg: str, status: int) -> int:
-    return error(msg, status)
+INTERRUPTED, TERMINATED = 130, 143  # stopped by Ctrl-C, by SIGTERM
 
 
 def _load(args) -> object:
@@ -43,7 +39,7 @@ def cmd_run(args) -> int:
 
     if args.resume:
         if args.scene or args.set or args.duration is not None or args.resolution is not None:
-            return _error("--resume OUT takes no SCENE, --set, --duration or --resolution: "
+            return error("--resume OUT takes no SCENE, --set, --duration or --resolution: "
                           "the run continues with its own scene.toml", BAD_INPUT)
         out = Path(args.resume)
         print(f"resuming {out}", file=sys.stderr)
@@ -52,7 +48,7 @@ def cmd_run(args) -> int:
             check=None if args.no_size_check else (lambda s: _check_size(s, out)))
     else:
         if not args.scene:
-            return _error("run needs a SCENE (a .toml path or a built-in name; see "
+            return error("run needs a SCENE (a .toml path or a built-in name; see "
                           "'kazakami scenes') or --resume OUT", BAD_INPUT)
         scene = _load(args)
         out = Path(args.output or Path("runs") / scene.scene.name)
@@ -67,7 +63,7 @@ def cmd_run(args) -> int:
           f"{c['n_flame']}, pending {c['n_pending']} -> {out}")
     if summary.interrupted:
         print(f"continue with: kazakami run --resume {out}")
-        return 143 if summary.stopped_by == "SIGTERM" else INTERRUPTED
+        return TERMINATED if summary.stopped_by == "SIGTERM" else INTERRUPTED
     return 0
 
 
@@ -80,13 +76,12 @@ def _refuse_own_scene_file(source: str, out: Path) -> None:
                        "out of it first")
 
 
-def _check_size(scene, out: Path, frames_done: int = 0) -> None:
+def _check_size(scene, out: Path) -> None:
     from .simulation import frame_count
     from .size_guard import check_run
 
     info = scene_info(scene)
-    check_run(scene, out, info["air"] + info["wall"] + info["flame"],
-              frame_count(scene) + 1 - frames_done)
+    check_run(scene, out, info["air"] + info["wall"] + info["flame"], frame_count(scene) + 1)
 
 
 def _print_settle(sim) -> None:
@@ -171,7 +166,7 @@ def cmd_demo(args) -> int:
     try:
         from .render import render_run
     except ImportError as exc:  # pragma: no cover - the renderer ships with the package
-        return _error(f"renderer unavailable: {exc}", FAILURE)
+        return error(f"renderer unavailable: {exc}", FAILURE)
     render_run(Path(args.output), progress=not args.quiet)
     print(f"movie: {Path(args.output) / 'movie.mp4'}")
     return 0
@@ -186,7 +181,7 @@ def cmd_experiment(args) -> int:
     try:
         plan = plan_for(args.experiment)
     except KeyError as exc:
-        return _error(exc.args[0], BAD_INPUT)
+        return error(exc.args[0], BAD_INPUT)
     resolution = 1.0 if args.resolution is None else args.resolution
     out = Path(args.output or Path("experiments") / (
         plan.name if resolution == 1.0 else f"{plan.name}-r{resolution:g}"))
@@ -203,7 +198,7 @@ def cmd_experiment(args) -> int:
               file=sys.stderr)
         return INTERRUPTED
     except AnalysisError as exc:  # the runs are ours: a report that cannot be made is a failure
-        return _error(f"experiment report: {exc}", FAILURE)
+        return error(f"experiment report: {exc}", FAILURE)
     print(f"report: {report}")
     return 0
 

@@ -3,8 +3,8 @@
 The run loop (`kazakami.runner`) calls `StabilityCheck.check` after every step; the physics
 kernels know nothing of it. It trips when
 
-- the step collapses: the adaptive limit (speed, acceleration or stiffness; not `dt_max` nor a
-  frame clip) stays below `DT_FLOOR` of the frame interval, that is more than 10,000 steps per
+- the step collapses: the adaptive limit (speed, acceleration, stiffness, ...: any but
+  `dt_max` and a frame clip, which are the user's and the frames' choice) stays below `DT_FLOOR` of the frame interval, that is more than 10,000 steps per
   frame, for `COLLAPSE_STEPS` steps in a row;
 - speeds pass `SPEED_FACTOR` times the larger of the lattice sound speed
   `c_s = s sqrt(c_int / (2 r_air m_air))` (SPEC §6; 11.5 with the paper's parameters) and the
@@ -28,7 +28,7 @@ COLLAPSE_STEPS = 20  # a single tiny step (two particles emitted on top of each 
 SPEED_FACTOR = 50.0  # measured explosions: v_max <= 9 c_s
 TEMPERATURE_FACTOR = 10.0
 AIR_LEFT = 0.01
-ADAPTIVE_LIMITS = ("speed", "acceleration", "stiffness")
+CHOSEN_LIMITS = ("dt_max",)  # limits a user sets: a small step there is no collapse
 
 
 class Unstable(RuntimeError):
@@ -74,7 +74,7 @@ class StabilityCheck:
             return (f"the atmosphere has emptied: {air} air left of "
                     f"{round(self.air_floor / AIR_LEFT)} at t = 0 (below {AIR_LEFT:.0%})")
         if rec.dt_limit != "frame":  # a frame clip says nothing of the limits: skip it
-            collapsed = rec.dt_limit in ADAPTIVE_LIMITS and rec.dt < self.dt_floor
+            collapsed = rec.dt_limit not in CHOSEN_LIMITS and rec.dt < self.dt_floor
             self._collapsed = self._collapsed + 1 if collapsed else 0
         if self._collapsed >= COLLAPSE_STEPS:
             return (f"the step has collapsed: the {rec.dt_limit} limit below {self.dt_floor:.3g} "

@@ -69,8 +69,8 @@ def _vec3(text: str, what: str) -> tuple[float, float, float]:
     except ValueError:
         vals = ()
     if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
-        raise RenderError(f"{what}: {text!r} is not a point; valid: three finite "
-                          "comma-separated numbers X,Y,Z")
+        raise RenderError(f"bad {what} {text!r}: expected three finite comma-separated "
+                          "numbers X,Y,Z")
     return vals  # type: ignore[return-value]
 
 

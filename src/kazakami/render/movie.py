@@ -43,8 +43,11 @@ def write_movie(images, path, fps: float = 30.0, quality: int = 8) -> Path:
             img = iio.imread(item) if isinstance(item, (str, Path)) else item
             writer.append_data(_even(np.asarray(img, dtype=np.uint8)[..., :3]))
             n += 1
-    finally:
+    except BaseException:  # a failure or a Ctrl-C leaves no partial movie behind
         writer.close()
+        tmp.unlink(missing_ok=True)
+        raise
+    writer.close()
     if n == 0:
         tmp.unlink(missing_ok=True)
         raise ValueError("no images for the movie")

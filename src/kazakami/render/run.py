@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import imageio.v3 as iio
 from pydantic import ValidationError
 from tqdm import tqdm
 
+from ..io.atomic import atomic_open
 from .frame import render_frame
 from .frames import RenderError, list_frames, load_frame, one_line, read_run
 from .movie import write_movie
@@ -52,9 +52,8 @@ def resolve_frames(run_dir, frames) -> dict[int, Path]:
 
 
 def _write_png(path: Path, img) -> None:
-    tmp = path.with_name(path.stem + ".tmp.png")
-    iio.imwrite(tmp, img)
-    os.replace(tmp, path)
+    with atomic_open(path) as f:  # a Ctrl-C leaves no half-written PNG, nor a temporary
+        iio.imwrite(f, img, extension=".png")
 
 
 def render_run(
