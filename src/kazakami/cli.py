@@ -337,10 +337,9 @@ def main(argv: list[str] | None = None) -> int:
     from .interrupts import exit_status, install
 
     try:
-        previous = signal.getsignal(signal.SIGTERM)
-        install()
+        previous = install()
     except ValueError:  # not the main thread (an embedding application): signals stay its own
-        previous = None
+        previous = {}
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
@@ -358,8 +357,8 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as exc:
         return answer(exc)
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        for s, handler in previous.items():
+            signal.signal(s, handler)
 
 
 def entry() -> None:

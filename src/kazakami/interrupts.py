@@ -5,6 +5,10 @@ is one), so that `finally` blocks restore a replaced run and remove temporary fi
 the signal lands: start-up, compiling, the settle, rendering. Inside a run loop
 `graceful_stop()` turns the first signal into a request that the loop honours after the
 current step, with a checkpoint; a second signal raises at once.
+
+Every signal is also recorded: a C extension that swallows the KeyboardInterrupt (one does,
+now and then, while the numba kernels load) cannot lose it, since `graceful_stop` honours a
+recorded signal as soon as the run loop starts.
 """
 
 from __future__ import annotations
@@ -19,13 +23,19 @@ class Terminated(KeyboardInterrupt):
     """SIGTERM, raised like Ctrl-C so that the same clean-up runs."""
 
 
+_received: list[int] = []  # signals since `install()`, in order
+
+
 def _raise(signum, frame):
+    _received.append(signum)
     raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
 
 
-def install() -> None:
-    """Let SIGTERM raise `Terminated` (Python's default would end the process at once)."""
-    signal.signal(signal.SIGTERM, _raise)
+def install() -> dict:
+    """Let SIGINT raise `KeyboardInterrupt` and SIGTERM `Terminated` (Python's default would end
+    the process at once), recording both; returns the previous handlers."""
+    _received.clear()
+    return {s: signal.signal(s, _raise) for s in STATUS}
 
 
 def exit_status(exc: BaseException) -> int:
@@ -50,10 +60,13 @@ class StopRequest:
 def graceful_stop():
     """Yield a `StopRequest`: the first SIGINT or SIGTERM sets it, a second one raises."""
     request = StopRequest()
+    if _received:  # a signal arrived before, and its exception was swallowed on the way
+        request.signum = _received[-1]
 
     def _on_signal(signum, frame):
         if request:
             _raise(signum, frame)
+        _received.append(signum)
         request.signum = signum
 
     previous = {}
