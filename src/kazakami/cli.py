@@ -334,7 +334,7 @@ def main(argv: list[str] | None = None) -> int:
     """Run one command; every failure is answered in one line and an exit status."""
     import signal
 
-    from .interrupts import exit_status, install
+    from .interrupts import exit_status, install, interruption
 
     try:
         previous = install()
@@ -349,16 +349,20 @@ def main(argv: list[str] | None = None) -> int:
         return args.func(args)
     except SystemExit as exc:  # argparse: 2 on bad flags, 0 on --help
         return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else BAD_INPUT)
-    except KeyboardInterrupt as exc:
-        status = exit_status(exc)
-        print(f"kazakami: stopped by {'SIGTERM' if status == 143 else 'Ctrl-C'}",
-              file=sys.stderr)
-        return status
     except Exception as exc:
-        return answer(exc)
+        stop = interruption(exc)
+        return answer(exc) if stop is None else _stopped(exit_status(stop))
+    except KeyboardInterrupt as stop:
+        return _stopped(exit_status(stop))
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
+
+
+def _stopped(status: int) -> int:
+    print(f"kazakami: stopped by {'SIGTERM' if status == TERMINATED else 'Ctrl-C'}",
+          file=sys.stderr)
+    return status
 
 
 def entry() -> None:

@@ -42,6 +42,16 @@ def exit_status(exc: BaseException) -> int:
     return STATUS[signal.SIGTERM] if isinstance(exc, Terminated) else STATUS[signal.SIGINT]
 
 
+def interruption(exc: BaseException) -> KeyboardInterrupt | None:
+    """The Ctrl-C or SIGTERM behind `exc`: itself, or the one a numba kernel turned into
+    `SystemError: ... returned a result with an exception set`."""
+    while exc is not None:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
 class StopRequest:
     """Set by the first Ctrl-C or SIGTERM inside `graceful_stop`; `signum` says which."""
 

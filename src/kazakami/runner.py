@@ -125,7 +125,8 @@ def resume_simulation(out, progress: bool = True, check=None):
         _check_resumable(out, scene, path, meta)
         sim = Simulation.from_state(scene, arrays, meta)
         # frames written after the checkpoint are rewritten identically by the resumed run
-        return sim, _loop(sim, out, progress=progress, resume_wall_time=meta.get("wall_time"))
+        wall_time = float(meta.get("wall_time", 0.0))
+        return sim, _loop(sim, out, progress=progress, resume_wall_time=wall_time)
 
 
 def _check_resumable(out: Path, scene, checkpoint: Path, meta: dict) -> None:
@@ -164,7 +165,7 @@ def _loop(sim, out: Path, *, progress: bool, on_started=None,
         write_checkpoint(out, sim.frame_index, *_state(sim, 0.0, digest))
         if on_started is not None:
             on_started()
-    wall_offset = float(resume_wall_time or 0.0)
+    wall_offset = resume_wall_time or 0.0
     log = StepLog(out / "log.csv", resume_after_step=sim.step_index if resume else None)
     summary = RunSummary(settle=sim.settle)
     stability = StabilityCheck(sim)
