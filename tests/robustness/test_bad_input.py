@@ -84,6 +84,8 @@ def test_the_users_scene_file_is_never_overwritten(tmp_path, capsys):
     for extra in ([], ["--force"]):
         assert main(["run", str(scene), "-o", str(project), "-q", *extra]) == 2
         assert "scene file it runs" in _one_error(capsys)
+    assert main(["run", str(tiny_scene(tmp_path)), "-o", str(project), "-q"]) == 2  # another
+    assert "a scene.toml that a run would overwrite" in _one_error(capsys)
     assert scene.read_text().startswith("# my comments") and not (project / "frames").exists()
 
 

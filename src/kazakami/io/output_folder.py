@@ -117,11 +117,13 @@ def claim(out: Path, *, force: bool = False, resume: bool = False, command: str 
             _note(f"{out}: took over a stale lock ({lock.stale}, no longer running)")
         _recover(out)
         held = Claim(out)
-        if not resume and holds_run(out):
+        taken = holds_run(out) or (out / "scene.toml").exists()  # a run's, or the user's
+        if not resume and taken:
             if not force:
-                raise OutputFolderError(
-                    f"{out}: already holds a run; use --resume to continue it, --force to "
-                    "replace it, or choose another -o folder")
+                what = ("a run; use --resume to continue it," if holds_run(out) else
+                        "a scene.toml that a run would overwrite; use")
+                raise OutputFolderError(f"{out}: already holds {what} --force to replace it, "
+                                        "or choose another -o folder")
             aside = out / REPLACED
             aside.mkdir()
             for name in RUN_ENTRIES:
