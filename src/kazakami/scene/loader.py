@@ -260,19 +260,18 @@ def _leading_key(msg: str) -> tuple:
 def _coarsened(scene: Scene, resolution, label: str) -> Scene:
     """`at_resolution`, with what it makes of the scene validated again: a tiny factor makes
     masses and `c_int` overflow."""
+    why = "the numbers overflow"
     try:
         coarse = at_resolution(scene, resolution)
-    except OverflowError:
-        coarse = None
-    if coarse is not None and coarse is not scene:
-        try:
+        if coarse is not scene:
             Scene.model_validate(coarse.model_dump())
-        except pydantic.ValidationError:
-            coarse = None
-    if coarse is None:
-        raise SceneError([f"--resolution: {resolution!r} is too small: particles 1/F^3 times "
-                          "heavier overflow the numbers; valid: 0 < F <= 1, e.g. 0.1"], label)
-    return coarse
+        return coarse
+    except OverflowError:
+        pass
+    except pydantic.ValidationError as exc:
+        why = _format_error(dict(exc.errors()[0]))
+    raise SceneError([f"--resolution: {resolution!r} is too small ({why}); valid: 0 < F <= 1, "
+                      "e.g. 0.1"], label)
 
 
 def load_scene(path_or_name: str | Path, overrides: Iterable[str] | Mapping[str, Any] = (),
