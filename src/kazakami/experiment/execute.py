@@ -67,8 +67,7 @@ class RunsFailed(RuntimeError):
 def run_one(name: str, out: str, scene, progress: bool) -> dict:
     """Bring the run of `scene` in folder `out` to its end (see the module docstring). Safe
     to run again after a kill: it resumes from the newest checkpoint."""
-    from ..runner import prepare_output, resume_simulation
-    from ..simulation import Simulation
+    from ..runner import resume_simulation, run_scene
 
     out = Path(out)
     state = run_state(out, scene)
@@ -77,8 +76,7 @@ def run_one(name: str, out: str, scene, progress: bool) -> dict:
     if state == "stopped":
         _, summary = resume_simulation(out, progress=progress)
     else:
-        prepare_output(out, force=True)
-        summary = Simulation(scene, progress=progress).run(out, progress=progress)
+        _, summary = run_scene(scene, out, force=True, progress=progress)
     if summary.interrupted:  # Ctrl-C, after a checkpoint: the same command continues it
         raise KeyboardInterrupt(name)
     return {"name": name, "state": state}

@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import imageio.v3 as iio
 from pydantic import ValidationError
 from tqdm import tqdm
 
+from ..io.atomic import atomic_open
 from .frame import render_frame
-from .frames import RenderError, list_frames, load_frame, read_run
+from .frames import RenderError, list_frames, load_frame, one_line, read_run
 from .movie import write_movie
 from .selection import parse_frames, select_frames
 from .settings import RenderSettings
@@ -31,7 +31,7 @@ def override(settings: RenderSettings, **updates) -> RenderSettings:
     try:
         return RenderSettings.model_validate(data)
     except ValidationError as exc:
-        raise RenderError(f"bad render settings:\n{exc}") from None
+        raise RenderError(f"bad render settings: {one_line(exc)}") from None
 
 
 def resolve_frames(run_dir, frames) -> dict[int, Path]:
@@ -52,9 +52,8 @@ def resolve_frames(run_dir, frames) -> dict[int, Path]:
 
 
 def _write_png(path: Path, img) -> None:
-    tmp = path.with_name(path.stem + ".tmp.png")
-    iio.imwrite(tmp, img)
-    os.replace(tmp, path)
+    with atomic_open(path) as f:  # a Ctrl-C leaves no half-written PNG, nor a temporary
+        iio.imwrite(f, img, extension=".png")
 
 
 def render_png(src: Path, png: Path, settings: RenderSettings) -> Path:
