@@ -112,9 +112,10 @@ def _same(a, b):
 
 
 def test_same_seed_same_frames_other_seed_different(tmp_path):
-    a = _frames(_run(tmp_path, "a"))
-    b = _frames(_run(tmp_path, "b"))
-    c = _frames(_run(tmp_path, "c", "--set", "scene.seed=2"))
+    random = ("--set", "explosion[0].mode=insert")  # ignition draws no random numbers
+    a = _frames(_run(tmp_path, "a", *random))
+    b = _frames(_run(tmp_path, "b", *random))
+    c = _frames(_run(tmp_path, "c", *random, "--set", "scene.seed=2"))
     assert len(a) == 7  # frame 0 and six frames at 30 fps
     assert _same(a, b)
     assert not _same(a, c)

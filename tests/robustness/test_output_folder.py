@@ -68,7 +68,7 @@ def test_a_killed_force_run_is_undone_by_the_next_command(run_copy):
 def test_a_force_run_replaces_once_it_has_started(run_copy):
     old = snapshot(run_copy)
     assert main(["run", str(tiny_scene(run_copy.parent)), "-o", str(run_copy), "-q", "--force",
-                 "--set", "scene.seed=2"]) == 0
+                 "--set", "explosion[0].velocity=[0, 3, 0]"]) == 0
     new = snapshot(run_copy)
     assert new["frames/frame_000006.npz"] != old["frames/frame_000006.npz"]
     assert not any(k.startswith(".kazakami") for k in new)
