@@ -82,7 +82,9 @@ def _print_settle(sim) -> None:
 
 def scene_info(scene) -> dict:
     """The numbers `kazakami info` prints."""
+    from .io.frames import FrameLayout
     from .lattice import lattice_for
+    from .simulation import frame_count
 
     lat = lattice_for(scene)
     air, wall = lat.counts()
@@ -102,6 +104,8 @@ def scene_info(scene) -> dict:
         "flame": flames,
         "settle": scene.air.settle,
         "memory_estimate_bytes": int((air + wall + flames) * BYTES_PER_PARTICLE),
+        "output_estimate_bytes": FrameLayout.of(scene.output, frame_count(scene))
+        .expected_bytes(air + wall + flames, flames),
     }
 
 
@@ -124,6 +128,8 @@ def cmd_info(args) -> int:
     print(f"particles    {info['air']:,} air, {info['wall']:,} wall, {info['flame']:,} flame "
           f"(emitted)")
     print(f"memory       ~{info['memory_estimate_bytes'] / 2**20:,.0f} MiB (estimate)")
+    print(f"output       ~{info['output_estimate_bytes'] / 2**20:,.0f} MiB of frames and "
+          "checkpoints (estimate, [output] air_every and compress)")
     return 0
 
 
@@ -193,6 +199,22 @@ def cmd_experiment(args) -> int:
     except AnalysisError as exc:  # the runs are ours: a report that cannot be made is a failure
         return _error(f"experiment report: {exc}", FAILURE)
     print(f"report: {report}")
+    return 0
+
+
+def cmd_export(args) -> int:
+    from .export import ExportError, MissingLibrary, export_run
+
+    try:
+        paths = export_run(args.run, args.format, frames=args.frames, output=args.output,
+                           air=args.air, voxel_size=args.voxel_size, progress=not args.quiet)
+    except MissingLibrary as exc:
+        return _error(str(exc), FAILURE)
+    except ExportError as exc:
+        return _error(str(exc), BAD_INPUT)
+    except OSError as exc:
+        return _error(f"export failed: {exc}", FAILURE)
+    print(f"wrote {len(paths)} file{'s' * (len(paths) != 1)} into {paths[0].parent}")
     return 0
 
 
@@ -272,6 +294,25 @@ def build_parser() -> argparse.ArgumentParser:
                             help="skip the contact sheets in the report")
     experiment.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
     experiment.set_defaults(func=cmd_experiment)
+
+    export = sub.add_parser(
+        "export", help="export a run for Blender, Houdini or ParaView (USD, VDB, PLY, VTK)",
+        description="Export the frames of RUN: --format usd (one .usdc of time-sampled points), "
+                    "vdb (one OpenVDB volume per frame: density, temperature, velocity), ply "
+                    "(one point file per frame) or vtk (.vtp per frame and a .pvd collection). "
+                    "Needs pip install 'kazakami[export]'. Steps for each tool: docs/export.md.")
+    export.add_argument("run", metavar="RUN", help="a run folder written by 'kazakami run'")
+    export.add_argument("--format", metavar="FORMAT", help="usd, vdb, ply or vtk")
+    export.add_argument("--frames", metavar="SPEC",
+                        help="frame numbers N and ranges A:B[:S], B excluded (default: all)")
+    export.add_argument("-o", "--output", metavar="DIR", help="output folder (default RUN/export)")
+    export.add_argument("--air", action="store_true",
+                        help="also the air particles, in the frames that hold them (usd, ply, "
+                             "vtk; [output] air_every)")
+    export.add_argument("--voxel-size", type=float, metavar="H",
+                        help="vdb voxel edge (default the run's [render] voxel_size)")
+    export.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    export.set_defaults(func=cmd_export)
 
     try:
         from .render.commands import register

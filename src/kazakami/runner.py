@@ -11,12 +11,12 @@ from dataclasses import asdict
 from pathlib import Path
 
 import tomli_w
-from tqdm import tqdm
 
 from .io.atomic import atomic_open
 from .io.checkpoint import list_checkpoints, read_checkpoint, write_checkpoint
-from .io.frames import FRAME_DIR, write_frame
+from .io.frames import FRAME_DIR, FrameLayout, write_frame
 from .io.steplog import StepLog
+from .progress import progress_bar
 from .scene.schema import FACE_NAMES
 
 RUN_MARKERS = ("log.csv", FRAME_DIR, "checkpoints")
@@ -74,9 +74,10 @@ def run_simulation(sim, out: Path, *, progress: bool = True, resume: bool = Fals
     from .simulation import RunSummary
 
     out.mkdir(parents=True, exist_ok=True)
+    layout = FrameLayout.of(sim.scene.output, sim.n_frames)
     if not resume:
         write_scene(out, sim.scene)
-        write_frame(out, 0, sim.particles, sim.time, sim.step_index, sim.box)
+        write_frame(out, 0, sim.particles, sim.time, sim.step_index, sim.box, layout)
         _checkpoint(sim, out, 0.0)
         wall_offset = 0.0
     else:
@@ -97,8 +98,8 @@ def run_simulation(sim, out: Path, *, progress: bool = True, resume: bool = Fals
         previous = None
     start = time.perf_counter() - wall_offset
     every = sim.scene.output.checkpoint_every
-    bar = tqdm(total=sim.n_frames, initial=sim.frame_index, unit="frame", disable=not progress,
-               dynamic_ncols=True, desc=sim.scene.scene.name)
+    bar = progress_bar(total=sim.n_frames, initial=sim.frame_index, unit="frame",
+                       disable=not progress, dynamic_ncols=True, desc=sim.scene.scene.name)
     steps_at_start = sim.step_index
     try:
         while sim.frame_index < sim.n_frames:
@@ -106,7 +107,8 @@ def run_simulation(sim, out: Path, *, progress: bool = True, resume: bool = Fals
             wall = time.perf_counter() - start
             log.write(_log_row(sim, rec, wall))
             if rec.frame_due:
-                write_frame(out, sim.frame_index, sim.particles, sim.time, sim.step_index, sim.box)
+                write_frame(out, sim.frame_index, sim.particles, sim.time, sim.step_index, sim.box,
+                            layout)
                 log.flush()
                 if sim.frame_index % every == 0 or sim.frame_index == sim.n_frames:
                     _checkpoint(sim, out, wall)

@@ -15,8 +15,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
+from ..io.frames import FLAMES_ONLY, has_air
+from ..progress import progress_bar
 from . import metrics as m
 from .errors import AnalysisError
 from .runs import Run, read_fields, read_run
@@ -34,15 +35,20 @@ class FrameMeasure:
     backflow: float
     front_mean: float
     front_p90: float
-    air_velocity: np.ndarray  # (3,)
+    air_velocity: np.ndarray  # (3,); nan in a frame without the air
     n_flame: int  # flames in the region
-    n_air: int  # air in the region, pending excluded
+    n_air: float  # air in the region, pending excluded; nan in a frame without the air
     counts: dict  # whole box: n_air (not pending), n_flame, n_wall, n_pending
     field: np.ndarray  # flat voxel field F over the region
+    has_air: bool = True  # False for a flames-only frame ([output] air_every)
 
 
 def measure_frame(frame: dict, upper, direction, ambient: float, voxel: float) -> FrameMeasure:
-    """Measure one frame (a dict with the ``FRAME_FIELDS``) in the region [0, ``upper``]."""
+    """Measure one frame (a dict with the ``FRAME_FIELDS``) in the region [0, ``upper``].
+
+    A flames-only frame measures the flames; its air metrics are nan (time averages skip them).
+    """
+    with_air = has_air(frame)
     kind, pending = frame["kind"], np.asarray(frame["pending"], bool)
     position, velocity = frame["position"], frame["velocity"]
     flames, air = m.groups(kind, pending, position, upper)
@@ -58,12 +64,13 @@ def measure_frame(frame: dict, upper, direction, ambient: float, voxel: float) -
         backflow=m.backflow_index(velocity[flames], direction),
         front_mean=front_mean,
         front_p90=front_p90,
-        air_velocity=m.mean_velocity(velocity[air]),
+        air_velocity=m.mean_velocity(velocity[air]) if with_air else np.full(3, np.nan),
         n_flame=int(np.count_nonzero(flames)),
-        n_air=int(np.count_nonzero(air)),
+        n_air=int(np.count_nonzero(air)) if with_air else float("nan"),
         counts=counts,
         field=m.temperature_field(position[flames], frame["temperature"][flames], ambient,
                                   upper, voxel),
+        has_air=with_air,
     )
 
 
@@ -82,7 +89,7 @@ class Series:
     air_speed: np.ndarray  # |u|
     discrepancy: np.ndarray  # nan on frames the reference lacks
     n_flame: np.ndarray  # flames in the region
-    n_air: np.ndarray  # air in the region
+    n_air: np.ndarray  # air in the region; nan in frames without the air
 
 
 @dataclass
@@ -284,10 +291,10 @@ def _measure_run(run: Run, upper, direction, voxel, reference_fields: dict | Non
     """Series of one run; with ``reference_fields`` None, this run is the reference and its
     fields are returned (sparse: indices and values of the non-zero voxels)."""
     rows, own_fields = [], {}
-    first_counts = last_counts = None
+    first_counts = last_counts = last_air_counts = None
     for number, path in run.frames:
-        meas = measure_frame(read_fields(path, FRAME_FIELDS), upper, direction,
-                             run.air_temperature, voxel)
+        frame = read_fields(path, FRAME_FIELDS, optional=(FLAMES_ONLY,))
+        meas = measure_frame(frame, upper, direction, run.air_temperature, voxel)
         if reference_fields is None:
             nonzero = np.flatnonzero(meas.field)
             own_fields[number] = (nonzero, meas.field[nonzero])
@@ -302,6 +309,8 @@ def _measure_run(run: Run, upper, direction, voxel, reference_fields: dict | Non
         if first_counts is None:
             first_counts = meas.counts
         last_counts = meas.counts
+        if meas.has_air:
+            last_air_counts = meas.counts
         rows.append((number, meas.time, meas.backflow, meas.front_mean, meas.front_p90,
                      meas.air_velocity, d, meas.n_flame, meas.n_air))
         bar.update(1)
@@ -312,13 +321,13 @@ def _measure_run(run: Run, upper, direction, voxel, reference_fields: dict | Non
         front_mean=np.array(cols[3]), front_p90=np.array(cols[4]), air_velocity=air_velocity,
         air_along=air_velocity @ direction, air_speed=np.linalg.norm(air_velocity, axis=1),
         discrepancy=np.array(cols[6]), n_flame=np.array(cols[7], np.int64),
-        n_air=np.array(cols[8], np.int64),
+        n_air=np.array(cols[8], np.float64),
     )
     counts = {
         "air_start": first_counts["n_air"], "wall_start": first_counts["n_wall"],
-        "flame_start": first_counts["n_flame"], "air_end": last_counts["n_air"],
-        "flame_end": last_counts["n_flame"], "wall_end": last_counts["n_wall"],
-        "pending_end": last_counts["n_pending"],
+        "flame_start": first_counts["n_flame"], "air_end": last_air_counts["n_air"],
+        "flame_end": last_counts["n_flame"], "wall_end": last_air_counts["n_wall"],
+        "pending_end": last_air_counts["n_pending"],
     }
     return series, counts, own_fields
 
@@ -398,7 +407,7 @@ def compare_runs(runs, reference=None, after: float = 0.5, voxel: float = 1.0, d
     measured: dict[int, tuple] = {}
     reference_fields = None
     total = sum(len(r.frames) for r in loaded)
-    with tqdm(total=total, unit="frame", desc="compare",
+    with progress_bar(total=total, unit="frame", desc="compare",
               disable=None if progress else True) as bar:
         for i in order:
             series, counts, own = _measure_run(loaded[i], region, directions[i], voxel,

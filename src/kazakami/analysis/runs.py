@@ -77,14 +77,15 @@ def frame_number(path: Path) -> int:
     return int(Path(path).stem.removeprefix("frame_"))
 
 
-def read_fields(path: Path, names) -> dict[str, np.ndarray]:
-    """The fields ``names`` of one frame file (only those are decompressed)."""
+def read_fields(path: Path, names, optional=()) -> dict[str, np.ndarray]:
+    """The fields ``names`` of one frame file, and those of ``optional`` that it has (only
+    those are decompressed)."""
     try:
         with np.load(path, allow_pickle=False) as z:
             missing = [n for n in names if n not in z.files]
             if missing:
                 raise AnalysisError(f"frame file {path} lacks {', '.join(missing)}")
-            return {n: z[n] for n in names}
+            return {n: z[n] for n in [*names, *(o for o in optional if o in z.files)]}
     except AnalysisError:
         raise
     except Exception as exc:  # truncated file, not an npz, ...

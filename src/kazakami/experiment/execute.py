@@ -21,11 +21,11 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import tomli_w
-from tqdm import tqdm
 
 from ..io.atomic import atomic_open
 from ..io.checkpoint import list_checkpoints
 from ..lattice import lattice_for
+from ..progress import progress_bar
 from ..scene import load_scene
 from ..simulation import frame_count
 from .plans import Experiment
@@ -123,7 +123,7 @@ def _run_parallel(todo, folders, scenes, resolution, overrides, jobs, progress) 
     size = {n: sum(lattice_for(scenes[n]).counts()) for n in todo}
     todo = sorted(todo, key=lambda n: -size[n])
     threads = max(1, (os.cpu_count() or 1) // jobs)
-    bar = tqdm(total=len(todo), unit="run", desc="experiment", disable=not progress)
+    bar = progress_bar(total=len(todo), unit="run", desc="experiment", disable=not progress)
     pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"))
     try:
         futures = {pool.submit(run_one, n, str(folders[n]), resolution, overrides, False,

@@ -8,17 +8,27 @@ from pathlib import Path
 
 
 @contextmanager
-def atomic_open(path: Path, mode: str = "wb"):
-    """Open a temporary sibling of `path` for writing; on success fsync and rename it over
-    `path`; on failure remove it."""
+def atomic_path(path: Path):
+    """A temporary sibling of `path` with the same suffix, for writers that open the file
+    themselves and pick its format by the suffix (USD, OpenVDB); on success fsync it and rename
+    it over `path`; on failure remove it."""
     path = Path(path)
-    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
+    tmp = path.with_name(f"{path.stem}.tmp{os.getpid()}{path.suffix}")
     try:
-        with open(tmp, mode) as f:
-            yield f
-            f.flush()
-            os.fsync(f.fileno())
+        yield tmp
+        fd = os.open(tmp, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+
+
+@contextmanager
+def atomic_open(path: Path, mode: str = "wb"):
+    """Open a temporary sibling of `path` for writing (see `atomic_path`)."""
+    with atomic_path(path) as tmp, open(tmp, mode) as f:
+        yield f

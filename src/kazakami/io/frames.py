@@ -2,11 +2,19 @@
 
 Fields: `position` (N,3), `velocity` (N,3), `temperature`, `radius` (float32), `kind` (uint8:
 0 air, 1 flame, 2 wall), `id` (int64, never reused), `pending` (bool), scalars `time`, `step`,
-and `domain_size` (3,) float64, the rounded box. Written atomically.
+`domain_size` (3,) float64, the rounded box, and `flames_only` (bool). Written atomically.
+
+What a full run can afford (`[output]`, `FrameLayout`): flames go into every frame, the air,
+wall and pending rows only into every `air_every`-th frame, frame 0 and the last frame; the
+frames in between carry `flames_only = True`. Frames are deflate-compressed unless
+`compress = false`. Frames written before `flames_only` existed hold every particle; readers
+treat a missing flag as False (`has_air`).
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -14,31 +22,80 @@ import numpy as np
 from .atomic import atomic_open
 
 FRAME_DIR = "frames"
+FLAMES_ONLY = "flames_only"
+KIND_FLAME = 1
+
+# Bytes per particle in a frame file, compressed or not: (a frame with every particle, a
+# flames-only frame). Measured on the demo and on fig9a at resolution 0.4 (docs/performance.md,
+# "Output size"): still air compresses better than flames.
+BYTES_PER_PARTICLE = {True: (24.0, 33.0), False: (42.0, 42.0)}
+# A checkpoint holds the full float64 state (83 B a particle); the newest two are kept.
+CHECKPOINT_BYTES_PER_PARTICLE = 2 * 83.0
+
+
+@dataclass(frozen=True)
+class FrameLayout:
+    """Which particles each frame of a run of `n_frames` (+ frame 0) holds, and whether frames
+    are compressed: the `[output]` table's `air_every` and `compress`."""
+
+    air_every: int = 1
+    compress: bool = False
+    n_frames: int | None = None  # the last frame; None: no last frame to keep whole
+
+    @classmethod
+    def of(cls, output, n_frames: int) -> FrameLayout:
+        return cls(output.air_every, output.compress, n_frames)
+
+    def has_air(self, index: int) -> bool:
+        return index % self.air_every == 0 or index == self.n_frames
+
+    def air_frames(self) -> int:
+        """How many of the frames 0..n_frames hold the air."""
+        n = self.n_frames
+        return n // self.air_every + 1 + (n % self.air_every != 0)
+
+    def expected_bytes(self, n_all: int, n_flames: int) -> int:
+        """Frames and checkpoints of a run with `n_all` particles of which at most `n_flames`
+        are flames (an upper bound when every emitted flame stays in the box)."""
+        per_full, per_flame = BYTES_PER_PARTICLE[self.compress]
+        full = self.air_frames()
+        frames = per_full * full * n_all + per_flame * (self.n_frames + 1 - full) * n_flames
+        return int(frames + CHECKPOINT_BYTES_PER_PARTICLE * n_all)
 
 
 def frame_path(out: Path, index: int) -> Path:
     return Path(out) / FRAME_DIR / f"frame_{index:06d}.npz"
 
 
-def write_frame(out: Path, index: int, particles, time: float, step: int, box) -> Path:
+def write_frame(out: Path, index: int, particles, time: float, step: int, box,
+                layout: FrameLayout = FrameLayout()) -> Path:
     p = particles
     path = frame_path(out, index)
     path.parent.mkdir(parents=True, exist_ok=True)
+    with_air = layout.has_air(index)
+    rows = slice(None) if with_air else p.kind == KIND_FLAME
+    save = np.savez_compressed if layout.compress else np.savez
     with atomic_open(path) as f:
-        np.savez(
+        save(
             f,
-            position=p.position.astype(np.float32),
-            velocity=p.velocity.astype(np.float32),
-            temperature=p.temperature.astype(np.float32),
-            radius=p.radius.astype(np.float32),
-            kind=p.kind.astype(np.uint8),
-            id=p.id.astype(np.int64),
-            pending=p.pending.astype(bool),
+            position=p.position[rows].astype(np.float32),
+            velocity=p.velocity[rows].astype(np.float32),
+            temperature=p.temperature[rows].astype(np.float32),
+            radius=p.radius[rows].astype(np.float32),
+            kind=p.kind[rows].astype(np.uint8),
+            id=p.id[rows].astype(np.int64),
+            pending=p.pending[rows].astype(bool),
             time=np.float64(time),
             step=np.int64(step),
             domain_size=np.asarray(box, np.float64),
+            flames_only=np.bool_(not with_air),
         )
     return path
+
+
+def has_air(frame: Mapping) -> bool:
+    """Whether a frame (a dict or an open npz) holds the air, wall and pending rows."""
+    return FLAMES_ONLY not in frame or not bool(frame[FLAMES_ONLY])
 
 
 def read_frame(path: Path) -> dict[str, np.ndarray]:

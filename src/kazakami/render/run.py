@@ -7,8 +7,8 @@ from pathlib import Path
 
 import imageio.v3 as iio
 from pydantic import ValidationError
-from tqdm import tqdm
 
+from ..progress import progress_bar
 from .frame import render_frame
 from .frames import RenderError, list_frames, load_frame, read_run
 from .movie import write_movie
@@ -86,7 +86,7 @@ def render_run(
     rdir.mkdir(exist_ok=True)
 
     written: list[Path] = []
-    bar = tqdm(chosen.items(), total=len(chosen), desc=f"render {info.name}", unit="frame",
+    bar = progress_bar(chosen.items(), total=len(chosen), desc=f"render {info.name}", unit="frame",
                disable=not progress)
     for number, src in bar:
         png = rdir / f"frame_{number:06d}.png"

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
-from tqdm import tqdm
 
+from ..progress import progress_bar
 from .frame import render_frame
 from .frames import RenderError, list_frames, load_frame, read_run
 from .run import override
@@ -134,7 +134,7 @@ def contact_sheet(
                       fill=_INK, font=small, anchor="ma")
 
     jobs = [(r, c) for r in range(len(runs)) for c in range(len(numbers))]
-    for r, c in tqdm(jobs, desc="sheet", unit="tile", disable=not progress):
+    for r, c in progress_bar(jobs, desc="sheet", unit="tile", disable=not progress):
         info, avail, n = infos[r], available[r], numbers[c]
         x0 = label_w + c * (tw + pad)
         y0 = head_h + r * (th + pad)

@@ -239,9 +239,13 @@ class Explosion(_Table):
 
 
 class Output(_Table):
-    """`[output]`: what a run writes besides frames and the log."""
+    """`[output]`: how much a run writes (kazakami.io.frames: frame layout and sizes)."""
 
     checkpoint_every: Annotated[int, Field(ge=1)] = 10  # frames between checkpoints
+    # flames go into every frame; air, walls and pending inflow into frame 0, every
+    # air_every-th frame and the last one (1: every frame holds every particle)
+    air_every: Annotated[int, Field(ge=1)] = 10
+    compress: bool = True  # deflate-compressed frame files
 
 
 class Scene(_Table):

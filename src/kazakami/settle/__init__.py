@@ -221,9 +221,9 @@ def _progress_bar(enabled: bool, n: int):
     """A callable for `Relaxer.relax` that drives a tqdm bar, or None."""
     if not enabled:
         return None
-    from tqdm.auto import tqdm
+    from ..progress import progress_bar
 
-    bar = tqdm(desc=f"settle {n:,} air", unit="eval", mininterval=0.5)
+    bar = progress_bar(desc=f"settle {n:,} air", unit="eval", mininterval=0.5)
 
     class _Bar:
         def __call__(self, it, amax, n_alive):

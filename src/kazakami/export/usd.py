@@ -1,0 +1,75 @@
+"""USD: one `.usdc` per run, the flames (and the air on request) as time-sampled points.
+
+`/kazakami/flames` (and `/kazakami/air`) are `UsdGeomPoints` with, at time code = frame number:
+`points`, `velocities` (per second; renderers use them for motion blur), `widths` = 2 r, an
+`extent`, and vertex primvars `temperature` (K), `kind` and `id`. The stage's time codes and
+frames per second are the run's fps; its start and end are the first and last frame exported.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..io.atomic import atomic_path
+from .errors import require
+from .source import KIND_AIR, KIND_FLAME, RunFrames
+
+ROOT = "/kazakami"
+PRIMS = {KIND_FLAME: "flames", KIND_AIR: "air"}
+
+
+def write_usd(run: RunFrames, out_dir: Path, progress: bool = True) -> list[Path]:
+    """Write `out_dir/NAME.usdc`; return [its path]."""
+    require("pxr", "usd-core", "usd")
+    from pxr import Gf, Sdf, Usd, UsdGeom, Vt
+
+    stage = Usd.Stage.CreateInMemory()
+    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.y)
+    stage.SetDefaultPrim(UsdGeom.Xform.Define(stage, ROOT).GetPrim())
+    stage.SetTimeCodesPerSecond(run.fps)
+    stage.SetFramesPerSecond(run.fps)
+    stage.SetStartTimeCode(run.numbers[0])
+    stage.SetEndTimeCode(run.numbers[-1])
+
+    kinds = [KIND_FLAME, KIND_AIR] if run.air else [KIND_FLAME]
+    prims = {}
+    for kind in kinds:
+        points = UsdGeom.Points.Define(stage, f"{ROOT}/{PRIMS[kind]}")
+        api = UsdGeom.PrimvarsAPI(points)
+        vertex = UsdGeom.Tokens.vertex
+        prims[kind] = (points, {
+            "temperature": api.CreatePrimvar("temperature", Sdf.ValueTypeNames.FloatArray, vertex),
+            "kind": api.CreatePrimvar("kind", Sdf.ValueTypeNames.IntArray, vertex),
+            "id": api.CreatePrimvar("id", Sdf.ValueTypeNames.Int64Array, vertex),
+        })
+
+    for frame in run.progress("usd", progress):
+        t = Usd.TimeCode(frame.number)
+        for kind, (points, primvars) in prims.items():
+            if kind == KIND_AIR and not frame.has_air:
+                continue  # the air keeps its last sample until the next frame that holds it
+            p = frame.of_kind(kind)
+            pos = np.ascontiguousarray(p["position"], np.float32)
+            radius = np.asarray(p["radius"], np.float32)
+            points.GetPointsAttr().Set(Vt.Vec3fArray.FromNumpy(pos), t)
+            points.GetVelocitiesAttr().Set(
+                Vt.Vec3fArray.FromNumpy(np.ascontiguousarray(p["velocity"], np.float32)), t)
+            points.GetWidthsAttr().Set(Vt.FloatArray.FromNumpy(2.0 * radius), t)
+            if len(p):
+                lo, hi = (pos - radius[:, None]).min(axis=0), (pos + radius[:, None]).max(axis=0)
+            else:
+                lo = hi = np.zeros(3, np.float32)
+            points.GetExtentAttr().Set(Vt.Vec3fArray([Gf.Vec3f(*map(float, lo)),
+                                                      Gf.Vec3f(*map(float, hi))]), t)
+            primvars["temperature"].Set(Vt.FloatArray.FromNumpy(
+                np.asarray(p["temperature"], np.float32)), t)
+            primvars["kind"].Set(Vt.IntArray.FromNumpy(np.asarray(p["kind"], np.int32)), t)
+            primvars["id"].Set(Vt.Int64Array.FromNumpy(np.asarray(p["id"], np.int64)), t)
+
+    path = out_dir / f"{run.name}.usdc"
+    with atomic_path(path) as tmp:
+        if not stage.GetRootLayer().Export(str(tmp)):
+            raise OSError(f"USD could not write {tmp}")
+    return [path]
