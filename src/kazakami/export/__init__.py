@@ -9,6 +9,7 @@ libraries are the optional extra `kazakami[export]`; every file is written atomi
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from .errors import ExportError, MissingLibrary
@@ -40,6 +41,8 @@ def export_run(run, fmt: str, frames=None, output=None, *, air: bool = False,
         raise ExportError(f"--format: expected one of {', '.join(FORMATS)}, got {fmt!r}")
     if voxel_size is not None and fmt != "vdb":
         raise ExportError(f"--voxel-size applies to --format vdb, not {fmt}")
+    if voxel_size is not None and not (voxel_size > 0 and math.isfinite(voxel_size)):
+        raise ExportError(f"--voxel-size must be a positive length, got {voxel_size}")
     if air and fmt == "vdb":
         raise ExportError("--air does not apply to --format vdb: its volumes are the flames'")
     source = open_run(run, frames, air)

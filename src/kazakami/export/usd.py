@@ -2,8 +2,13 @@
 
 `/kazakami/flames` (and `/kazakami/air`) are `UsdGeomPoints` with, at time code = frame number:
 `points`, `velocities` (per second; renderers use them for motion blur), `widths` = 2 r, an
-`extent`, and vertex primvars `temperature` (K), `kind` and `id`. The stage's time codes and
-frames per second are the run's fps; its start and end are the first and last frame exported.
+`extent`, `ids` (int64), and vertex primvars `temperature` (K, float) and `kind` (int). The
+stage's time codes and frames per second are the run's fps; its start and end are the first and
+last frame exported.
+
+The id is the schema's `ids` attribute, not an int64 primvar: Blender 5.0's importer stops
+reading a point cloud's primvars at the first one whose type it cannot convert (int64), which
+would lose `temperature` and `kind`; it reads `ids` as its `id` attribute (narrowed to int32).
 """
 
 from __future__ import annotations
@@ -42,7 +47,6 @@ def write_usd(run: RunFrames, out_dir: Path, progress: bool = True) -> list[Path
         prims[kind] = (points, {
             "temperature": api.CreatePrimvar("temperature", Sdf.ValueTypeNames.FloatArray, vertex),
             "kind": api.CreatePrimvar("kind", Sdf.ValueTypeNames.IntArray, vertex),
-            "id": api.CreatePrimvar("id", Sdf.ValueTypeNames.Int64Array, vertex),
         })
 
     for frame in run.progress("usd", progress):
@@ -66,7 +70,7 @@ def write_usd(run: RunFrames, out_dir: Path, progress: bool = True) -> list[Path
             primvars["temperature"].Set(Vt.FloatArray.FromNumpy(
                 np.asarray(p["temperature"], np.float32)), t)
             primvars["kind"].Set(Vt.IntArray.FromNumpy(np.asarray(p["kind"], np.int32)), t)
-            primvars["id"].Set(Vt.Int64Array.FromNumpy(np.asarray(p["id"], np.int64)), t)
+            points.GetIdsAttr().Set(Vt.Int64Array.FromNumpy(np.asarray(p["id"], np.int64)), t)
 
     path = out_dir / f"{run.name}.usdc"
     with atomic_path(path) as tmp:

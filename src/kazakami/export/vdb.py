@@ -54,8 +54,6 @@ def write_vdb(run: RunFrames, out_dir: Path, voxel: float | None = None,
     from xuvdb import write_vdb as write_vdb_file
 
     voxel = run.render.voxel_size if voxel is None else voxel
-    if not (voxel > 0 and math.isfinite(voxel)):
-        raise ExportError(f"--voxel-size must be a positive length, got {voxel}")
     written = []
     for frame in run.progress("vdb", progress):
         try:
