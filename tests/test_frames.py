@@ -4,6 +4,7 @@ estimate, old frames without the flag, and progress bars that print lines in log
 from __future__ import annotations
 
 import io
+import json
 
 import numpy as np
 
@@ -65,3 +66,18 @@ def test_progress_bars_print_lines_when_not_on_a_terminal():
     lines = text.splitlines()
     assert lines[-1].startswith("work: 100%") and "5/5" in lines[-1]
     assert len(lines) <= 3  # the start, maybe one more, the end: not one line a step
+
+
+def test_info_estimates_a_full_fig9a_run_under_3_gb_by_default(capsys):
+    from kazakami.cli import main
+
+    assert main(["info", "fig9a", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["output_estimate_bytes"] <= 3e9  # the target of issue 14
+    assert main(["info", "fig9a", "--json", "--set", "output.air_every=1",
+                 "--set", "output.compress=false"]) == 0
+    every = json.loads(capsys.readouterr().out)
+    particles = every["air"] + every["wall"] + every["flame"]
+    assert every["output_estimate_bytes"] > 301 * particles * 42  # 42 B each, 301 frames
+    assert main(["info", "fig9a"]) == 0
+    assert "output       ~" in capsys.readouterr().out

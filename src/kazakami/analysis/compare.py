@@ -408,7 +408,7 @@ def compare_runs(runs, reference=None, after: float = 0.5, voxel: float = 1.0, d
     reference_fields = None
     total = sum(len(r.frames) for r in loaded)
     with progress_bar(total=total, unit="frame", desc="compare",
-              disable=None if progress else True) as bar:
+                      disable=None if progress else True) as bar:
         for i in order:
             series, counts, own = _measure_run(loaded[i], region, directions[i], voxel,
                                                reference_fields, bar)

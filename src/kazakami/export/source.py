@@ -10,13 +10,13 @@ from pathlib import Path
 import numpy as np
 
 from ..io.frames import has_air
+from ..particles import AIR, FLAME
 from ..progress import progress_bar
 from ..render.frames import RenderError, load_frame, read_run
 from ..render.run import resolve_frames
 from ..render.settings import RenderSettings
 from .errors import ExportError
 
-KIND_AIR, KIND_FLAME = 0, 1
 FIELDS = ("position", "velocity", "temperature", "radius", "kind", "id")
 
 
@@ -68,9 +68,9 @@ class RunFrames:
         if missing:
             raise ExportError(f"frame file {self.frames[number]} lacks {', '.join(missing)}")
         kind = frame["kind"]
-        keep = kind == KIND_FLAME
+        keep = kind == FLAME
         if self.air:
-            keep |= (kind == KIND_AIR) & ~np.asarray(frame.get("pending", False), bool)
+            keep |= (kind == AIR) & ~np.asarray(frame.get("pending", False), bool)
         arrays = {k: np.asarray(frame[k])[keep] for k in FIELDS}
         return Points(number, float(frame["time"]), np.asarray(frame["domain_size"], np.float64),
                       arrays, has_air(frame))

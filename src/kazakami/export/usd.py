@@ -18,11 +18,12 @@ from pathlib import Path
 import numpy as np
 
 from ..io.atomic import atomic_path
+from ..particles import AIR, FLAME
 from .errors import require
-from .source import KIND_AIR, KIND_FLAME, RunFrames
+from .source import RunFrames
 
 ROOT = "/kazakami"
-PRIMS = {KIND_FLAME: "flames", KIND_AIR: "air"}
+PRIMS = {FLAME: "flames", AIR: "air"}
 
 
 def write_usd(run: RunFrames, out_dir: Path, progress: bool = True) -> list[Path]:
@@ -38,7 +39,7 @@ def write_usd(run: RunFrames, out_dir: Path, progress: bool = True) -> list[Path
     stage.SetStartTimeCode(run.numbers[0])
     stage.SetEndTimeCode(run.numbers[-1])
 
-    kinds = [KIND_FLAME, KIND_AIR] if run.air else [KIND_FLAME]
+    kinds = [FLAME, AIR] if run.air else [FLAME]
     prims = {}
     for kind in kinds:
         points = UsdGeom.Points.Define(stage, f"{ROOT}/{PRIMS[kind]}")
@@ -52,7 +53,7 @@ def write_usd(run: RunFrames, out_dir: Path, progress: bool = True) -> list[Path
     for frame in run.progress("usd", progress):
         t = Usd.TimeCode(frame.number)
         for kind, (points, primvars) in prims.items():
-            if kind == KIND_AIR and not frame.has_air:
+            if kind == AIR and not frame.has_air:
                 continue  # the air keeps its last sample until the next frame that holds it
             p = frame.of_kind(kind)
             pos = np.ascontiguousarray(p["position"], np.float32)

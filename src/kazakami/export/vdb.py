@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io.atomic import atomic_path
+from ..particles import FLAME
 from ..render.splat import make_grid, smooth, splat
 from .errors import ExportError, require
 from .source import RunFrames, frame_file
@@ -31,7 +32,7 @@ def flame_fields(points, domain_size, voxel: float, smoothing: int):
     temperature sum and the three velocity sums.
     """
     grid = make_grid(domain_size, voxel)
-    flames = points.of_kind(1)
+    flames = points.of_kind(FLAME)
     pos = np.ascontiguousarray(flames["position"], np.float32)
     volume = (4.0 / 3.0 * math.pi / voxel**3) * np.asarray(flames["radius"], np.float64) ** 3
     vel = np.asarray(flames["velocity"], np.float64)

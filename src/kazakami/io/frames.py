@@ -19,11 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..particles import FLAME
 from .atomic import atomic_open
 
 FRAME_DIR = "frames"
 FLAMES_ONLY = "flames_only"
-KIND_FLAME = 1
 
 # Bytes per particle in a frame file, compressed or not: (a frame with every particle, a
 # flames-only frame). Measured on the demo and on fig9a at resolution 0.4 (docs/performance.md,
@@ -73,7 +73,7 @@ def write_frame(out: Path, index: int, particles, time: float, step: int, box,
     path = frame_path(out, index)
     path.parent.mkdir(parents=True, exist_ok=True)
     with_air = layout.has_air(index)
-    rows = slice(None) if with_air else p.kind == KIND_FLAME
+    rows = slice(None) if with_air else p.kind == FLAME
     save = np.savez_compressed if layout.compress else np.savez
     with atomic_open(path) as f:
         save(
