@@ -49,6 +49,9 @@ def test_a_flames_only_frame_holds_the_flames_and_says_so(tmp_path):
     assert len(frames[1]["kind"]) == 7 and np.all(frames[1]["kind"] == 1)
     np.testing.assert_array_equal(frames[1]["id"], frames[0]["id"][frames[0]["kind"] == 1])
     assert len(frames[2]["kind"]) == 57
+    plain = write_frame(tmp_path / "plain", 0, p, 0.0, 0, (1, 1, 1), FrameLayout())
+    np.testing.assert_array_equal(read_frame(plain)["position"], frames[0]["position"])
+    assert list_frames(tmp_path)[0].stat().st_size < plain.stat().st_size  # compressed
 
 
 def test_frames_without_the_flag_hold_every_particle(tmp_path):
