@@ -47,8 +47,8 @@ def test_vdb_print_reads_the_grids_we_splatted(run_dir, exported, vdb_print):
         assert grids["velocity"]["Type"] == "Tree_vec3s_5_4_3"
         assert grids["density"]["Type"] == grids["temperature"]["Type"] == "Tree_float_5_4_3"
         points = source.read(int(path.stem[-4:]))
-        _, density, temperature, _ = flame_fields(points, points.domain_size,
-                                                  settings.voxel_size, settings.smoothing)
+        _, density, temperature, _ = flame_fields(points, settings.voxel_size,
+                                                  settings.smoothing)
         active = density >= DENSITY_FLOOR
         voxels = int(grids["density"]["Number of active voxels"].replace(",", ""))
         assert voxels == np.count_nonzero(active)

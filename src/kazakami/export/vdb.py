@@ -23,15 +23,16 @@ from .source import RunFrames, frame_file
 DENSITY_FLOOR = 1e-4  # volume fraction below which a voxel is left out
 
 
-def flame_fields(points, domain_size, voxel: float, smoothing: int):
-    """Splat the flames of `points` into `(grid, density, temperature, velocity)`: the
-    renderer's grid over the box, volume fraction (nx, ny, nz), temperature (nx, ny, nz) and
-    velocity (nx, ny, nz, 3), the last two volume-weighted means (0 where the density is 0).
+def flame_fields(points, voxel: float, smoothing: int):
+    """Splat the flames of `points` (a frame's `Points`) into `(grid, density, temperature,
+    velocity)`: the renderer's grid over the box, volume fraction (nx, ny, nz), temperature
+    (nx, ny, nz) and velocity (nx, ny, nz, 3), the last two volume-weighted means (0 where the
+    density is 0).
 
     `splat` fills three channels (w_a, w_e, w_e x t) per call; two calls give the density, the
     temperature sum and the three velocity sums.
     """
-    grid = make_grid(domain_size, voxel)
+    grid = make_grid(points.domain_size, voxel)
     flames = points.of_kind(FLAME)
     pos = np.ascontiguousarray(flames["position"], np.float32)
     volume = (4.0 / 3.0 * math.pi / voxel**3) * np.asarray(flames["radius"], np.float64) ** 3
@@ -58,8 +59,8 @@ def write_vdb(run: RunFrames, out_dir: Path, voxel: float | None = None,
     written = []
     for frame in run.progress("vdb", progress):
         try:
-            grid, density, temperature, velocity = flame_fields(
-                frame, frame.domain_size, voxel, run.render.smoothing)
+            grid, density, temperature, velocity = flame_fields(frame, voxel,
+                                                                run.render.smoothing)
         except ValueError as exc:  # a grid too large for the box
             raise ExportError(f"--voxel-size: {exc}") from None
         active = density >= DENSITY_FLOOR
