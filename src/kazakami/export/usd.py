@@ -4,11 +4,12 @@
 `points`, `velocities` (per second; renderers use them for motion blur), `widths` = 2 r, an
 `extent`, `ids` (int64), and vertex primvars `temperature` (K, float) and `kind` (int). The
 stage's time codes and frames per second are the run's fps; its start and end are the first and
-last frame exported.
+last frame exported. The air of a flames-only frame ([output] air_every) repeats the last
+frame that held it.
 
-The id is the schema's `ids` attribute, not an int64 primvar: Blender 5.0's importer stops
+The id is the schema's own `ids` attribute, not an int64 primvar: Blender 5.0's importer stops
 reading a point cloud's primvars at the first one whose type it cannot convert (int64), which
-would lose `temperature` and `kind`; it reads `ids` as its `id` attribute (narrowed to int32).
+would lose `temperature` and `kind`. (Blender 5.0.1 shows no id either way.)
 """
 
 from __future__ import annotations
@@ -50,12 +51,17 @@ def write_usd(run: RunFrames, out_dir: Path, progress: bool = True) -> list[Path
             "kind": api.CreatePrimvar("kind", Sdf.ValueTypeNames.IntArray, vertex),
         })
 
+    air = None  # the last frame that held the air
     for frame in run.progress("usd", progress):
         t = Usd.TimeCode(frame.number)
+        air = frame if frame.has_air else air
         for kind, (points, primvars) in prims.items():
-            if kind == AIR and not frame.has_air:
-                continue  # the air keeps its last sample until the next frame that holds it
-            p = frame.of_kind(kind)
+            # a flames-only frame repeats the last air (crate files store it once): USD would
+            # interpolate between different particles' rows otherwise
+            source = frame if kind == FLAME else air
+            if source is None:
+                continue
+            p = source.of_kind(kind)
             pos = np.ascontiguousarray(p["position"], np.float32)
             radius = np.asarray(p["radius"], np.float32)
             points.GetPointsAttr().Set(Vt.Vec3fArray.FromNumpy(pos), t)
