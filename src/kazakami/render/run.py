@@ -86,8 +86,8 @@ def render_run(
     rdir.mkdir(exist_ok=True)
 
     written: list[Path] = []
-    bar = progress_bar(chosen.items(), total=len(chosen), desc=f"render {info.name}", unit="frame",
-               disable=not progress)
+    bar = progress_bar(chosen.items(), total=len(chosen), desc=f"render {info.name}",
+                       unit="frame", disable=not progress)
     for number, src in bar:
         png = rdir / f"frame_{number:06d}.png"
         if skip_existing and png.is_file() and png.stat().st_mtime >= src.stat().st_mtime:
