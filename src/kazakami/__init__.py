@@ -8,7 +8,15 @@ inflow boundary condition of Takeshita et al.
     >>> summary = sim.run("runs/demo")
 """
 
+import os
+
 __version__ = "0.1.0"
+
+# numba prefers Intel TBB for its parallel kernels when a libtbb is installed (Debian's
+# libopenvdb-tools brings one), and its TBB fork handler can then hang the next subprocess
+# forever (numba/numba#5983: a movie's ffmpeg hung the test suite here). OpenMP first, as
+# numba chooses where there is no TBB.
+os.environ.setdefault("NUMBA_THREADING_LAYER_PRIORITY", "omp workqueue tbb")
 
 from .scene import Scene, SceneError, load_scene
 from .simulation import Simulation
