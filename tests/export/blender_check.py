@@ -34,7 +34,7 @@ def fresh():
 
 
 result = {}
-scene_names = ("position", "radius", "velocity", "temperature", "kind", "id")
+POINT_ATTRIBUTES = ("position", "radius", "velocity", "temperature", "kind", "id")
 
 fresh()
 bpy.ops.wm.usd_import(filepath=config["usd"])
@@ -47,7 +47,7 @@ for obj in (o for o in bpy.data.objects if o.type == "POINTCLOUD"):
         bpy.context.scene.frame_set(frame)
         data = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
         usd["frames"][obj.name][str(frame)] = {"count": len(data.points),
-                                               **attributes(data, scene_names)}
+                                               **attributes(data, POINT_ATTRIBUTES)}
 result["usd"] = usd
 
 fresh()
