@@ -8,8 +8,9 @@ import subprocess
 import sys
 
 SCRIPT = """
+import numba  # before kazakami, as a user's script or a test helper may
 import numpy as np
-import kazakami, numba
+import kazakami
 from kazakami.render.splat import make_grid, splat
 splat(np.ones((4, 3), np.float32), np.ones(4), np.ones(4), np.ones(4), make_grid((2, 2, 2), 0.5))
 print(numba.threading_layer())

@@ -9,14 +9,18 @@ inflow boundary condition of Takeshita et al.
 """
 
 import os
+import sys
 
 __version__ = "0.1.0"
 
 # numba prefers Intel TBB for its parallel kernels when a libtbb is installed (Debian's
 # libopenvdb-tools brings one), and its TBB fork handler can then hang the next subprocess
 # forever (numba/numba#5983: a movie's ffmpeg hung the test suite here). OpenMP first, as
-# numba chooses where there is no TBB.
+# numba chooses where there is no TBB; applied at once if numba was imported before kazakami
+# (it takes effect unless a parallel kernel has already run).
 os.environ.setdefault("NUMBA_THREADING_LAYER_PRIORITY", "omp workqueue tbb")
+if "numba" in sys.modules:
+    sys.modules["numba"].core.config.reload_config()
 
 from .scene import Scene, SceneError, load_scene
 from .simulation import Simulation
