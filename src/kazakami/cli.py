@@ -95,7 +95,9 @@ def _print_settle(sim) -> None:
 
 def scene_info(scene) -> dict:
     """The numbers `kazakami info` prints."""
+    from .io.frames import FrameLayout
     from .lattice import lattice_for
+    from .simulation import frame_count
     from .size_guard import BYTES_PER_PARTICLE
 
     lat = lattice_for(scene)
@@ -116,6 +118,8 @@ def scene_info(scene) -> dict:
         "flame": flames,
         "settle": scene.air.settle,
         "memory_estimate_bytes": int((air + wall + flames) * BYTES_PER_PARTICLE),
+        "output_estimate_bytes": FrameLayout.of(scene.output, frame_count(scene))
+        .expected_bytes(air + wall + flames, flames),
     }
 
 
@@ -134,6 +138,8 @@ def cmd_info(args) -> int:
     print(f"particles    {info['air']:,} air, {info['wall']:,} wall, {info['flame']:,} flame "
           f"(emitted)")
     print(f"memory       ~{info['memory_estimate_bytes'] / 2**20:,.0f} MiB (estimate)")
+    print(f"output       ~{info['output_estimate_bytes'] / 2**20:,.0f} MiB of frames and "
+          "checkpoints (estimate, [output] air_every and compress)")
     return 0
 
 
@@ -291,6 +297,22 @@ class _Parser(argparse.ArgumentParser):
         self.exit(BAD_INPUT, f"kazakami: error: {message} (see '{self.prog} --help')\n")
 
 
+def cmd_export(args) -> int:
+    from .export import ExportError, MissingLibrary, export_run
+
+    try:
+        paths = export_run(args.run, args.format, frames=args.frames, output=args.output,
+                           air=args.air, voxel_size=args.voxel_size, progress=not args.quiet)
+    except MissingLibrary as exc:
+        return error(str(exc), FAILURE)
+    except ExportError as exc:
+        return error(str(exc), BAD_INPUT)
+    except OSError as exc:
+        return error(f"export failed: {exc}", FAILURE)
+    print(f"wrote {len(paths)} file{'s' * (len(paths) != 1)} into {paths[0].parent}")
+    return 0
+
+
 # ----------------------------------------------------------------------------- parser
 def _add_scene_args(p: argparse.ArgumentParser, scene_required: bool = True) -> None:
     p.add_argument("scene", nargs=None if scene_required else "?", metavar="SCENE",
@@ -300,7 +322,8 @@ def _add_scene_args(p: argparse.ArgumentParser, scene_required: bool = True) -> 
                         "or --set 'explosion[0].count=500'; repeatable")
     p.add_argument("--resolution", type=_resolution, metavar="F",
                    help="coarser preview, 0 < F <= 1: particles 1/F^3 heavier (radius and "
-                        "spacing x 1/F), flame counts x F^3, c_int and c_vis x 1/F^3 "
+                        "spacing x 1/F), flame counts x F^3; c_int x 1/F^2, c_vis x 1/F, c_con "
+                        "x F^2 keep the sound speed, viscosity and conduction "
                         "(docs/reproduction.md)")
 
 
@@ -404,6 +427,25 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
     add_executor_args(sweep)
     sweep.set_defaults(func=cmd_sweep)
+    export = sub.add_parser(
+        "export", help="export a run for Blender, Houdini or ParaView (USD, VDB, PLY, VTK)",
+        description="Export the frames of RUN: --format usd (one .usdc of time-sampled points), "
+                    "vdb (one OpenVDB volume per frame: density, temperature, velocity), ply "
+                    "(one point file per frame) or vtk (.vtp per frame and a .pvd collection). "
+                    "Needs pip install 'kazakami[export]'. Steps for each tool: docs/export.md.")
+    export.add_argument("run", metavar="RUN", help="a run folder written by 'kazakami run'")
+    export.add_argument("--format", metavar="FORMAT", help="usd, vdb, ply or vtk")
+    export.add_argument("--frames", metavar="SPEC",
+                        help="frame numbers N and ranges A:B[:S], B excluded (default: all)")
+    export.add_argument("-o", "--output", metavar="DIR", help="output folder (default RUN/export)")
+    export.add_argument("--air", action="store_true",
+                        help="also the air particles, in the frames that hold them (usd, ply, "
+                             "vtk; [output] air_every)")
+    export.add_argument("--voxel-size", metavar="H",
+                        type=lambda t: _number(t, "a voxel size", lambda v: v > 0, "a length > 0"),
+                        help="vdb voxel edge (default the run's [render] voxel_size)")
+    export.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    export.set_defaults(func=cmd_export)
 
     try:
         from .render.commands import register

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from tqdm import tqdm
+from .progress import progress_bar
 
 PROBE_FILE = ".kazakami-probe"
 RETRIES = 2  # Dask reruns a task that raised this many times (a worker's death is separate)
@@ -117,7 +117,7 @@ class LocalPool(Executor):
         tasks = _heaviest_first(tasks)
         pool = ProcessPoolExecutor(max_workers=self.jobs,
                                    mp_context=multiprocessing.get_context("spawn"))
-        bar = tqdm(total=len(tasks), unit="task", desc=desc, disable=not progress)
+        bar = progress_bar(total=len(tasks), unit="task", desc=desc, disable=not progress)
         outcomes = []
         try:
             futures = {pool.submit(_with_threads, self.threads, t.fn, *t.args): t.label
@@ -245,7 +245,7 @@ class DaskCluster(Executor):
             host_threads[w["host"]] = host_threads.get(w["host"], 0) + w["nthreads"]
         batch = uuid.uuid4().hex[:8]
         tasks = _heaviest_first(tasks)
-        bar = tqdm(total=len(tasks), unit="task", desc=desc, disable=not progress)
+        bar = progress_bar(total=len(tasks), unit="task", desc=desc, disable=not progress)
         futures = {}
         outcomes = []
         try:

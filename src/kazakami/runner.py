@@ -18,7 +18,6 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import tomli_w
-from tqdm import tqdm
 
 from .interrupts import graceful_stop
 from .io.atomic import atomic_open
@@ -30,9 +29,10 @@ from .io.checkpoint import (
     write_checkpoint,
     write_state,
 )
-from .io.frames import frame_path, write_frame
+from .io.frames import FrameLayout, frame_path, write_frame
 from .io.output_folder import OutputFolderError, claim, holds_run
 from .io.steplog import StepLog
+from .progress import progress_bar
 from .scene.schema import FACE_NAMES
 from .simulation import SettleSummary, Simulation
 from .stability import StabilityCheck, Unstable
@@ -159,11 +159,12 @@ def _check_resumable(out: Path, scene, checkpoint: Path, meta: dict) -> None:
 def _loop(sim, out: Path, *, progress: bool, on_started=None,
           resume_wall_time: float | None = None) -> RunSummary:
     resume = resume_wall_time is not None
+    layout = FrameLayout.of(sim.scene.output, sim.n_frames)
     digest = scene_digest(scene_text(sim.scene))
     if not resume:
         with atomic_open(out / "scene.toml") as f:
             f.write(scene_text(sim.scene).encode())
-        write_frame(out, 0, sim.particles, sim.time, sim.step_index, sim.box)
+        write_frame(out, 0, sim.particles, sim.time, sim.step_index, sim.box, layout)
         write_checkpoint(out, sim.frame_index, *_state(sim, 0.0, digest))
         if on_started is not None:
             on_started()
@@ -173,8 +174,8 @@ def _loop(sim, out: Path, *, progress: bool, on_started=None,
     stability = StabilityCheck(sim)
     start = time.perf_counter() - wall_offset
     every = sim.scene.output.checkpoint_every
-    bar = tqdm(total=sim.n_frames, initial=sim.frame_index, unit="frame", disable=not progress,
-               dynamic_ncols=True, desc=sim.scene.scene.name)
+    bar = progress_bar(total=sim.n_frames, initial=sim.frame_index, unit="frame",
+                       disable=not progress, dynamic_ncols=True, desc=sim.scene.scene.name)
     steps_at_start = sim.step_index
     try:
         with graceful_stop() as stop:
@@ -192,7 +193,7 @@ def _loop(sim, out: Path, *, progress: bool, on_started=None,
                     break
                 if rec.frame_due:
                     write_frame(out, sim.frame_index, sim.particles, sim.time, sim.step_index,
-                                sim.box)
+                                sim.box, layout)
                     log.flush()
                     if sim.frame_index % every == 0 or sim.frame_index == sim.n_frames:
                         write_checkpoint(out, sim.frame_index, *_state(sim, wall, digest))

@@ -23,12 +23,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import tomli_w
-from tqdm import tqdm
 
 from ..executor import Executor, ExecutorError, Interrupted, Task
 from ..io.atomic import atomic_open
 from ..io.checkpoint import list_checkpoints
 from ..lattice import lattice_for
+from ..progress import progress_bar
 from ..scene import load_scene
 from ..scene.resolution import at_resolution
 from ..simulation import frame_count
@@ -203,8 +203,8 @@ def warm_numba_cache(scenes: Iterable, progress: bool = True) -> None:
     from ..simulation import Simulation
 
     with tempfile.TemporaryDirectory() as settle_cache:
-        for scene in tqdm(kinds.values(), desc="numba cache", unit="scene",
-                          disable=not progress):
+        for scene in progress_bar(kinds.values(), desc="numba cache", unit="scene",
+                                  disable=not progress):
             particles = sum(lattice_for(scene).counts())
             small = at_resolution(scene, min(1.0, (WARM_PARTICLES / particles) ** (1 / 3)))
             sim = Simulation(small, cache_dir=settle_cache)

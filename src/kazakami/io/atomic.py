@@ -3,25 +3,36 @@
 from __future__ import annotations
 
 import os
+import re
 from contextlib import contextmanager
 from pathlib import Path
 
 
 @contextmanager
-def atomic_open(path: Path, mode: str = "wb"):
-    """Open a temporary sibling of `path` for writing; on success fsync and rename it over
-    `path`; on failure remove it."""
+def atomic_path(path: Path):
+    """A temporary sibling of `path` with the same suffix, for writers that open the file
+    themselves and pick its format by the suffix (USD, OpenVDB); on success fsync it and rename
+    it over `path`; on failure remove it."""
     path = Path(path)
-    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
+    tmp = path.with_name(f"{path.stem}.tmp{os.getpid()}{path.suffix}")
     try:
-        with open(tmp, mode) as f:
-            yield f
-            f.flush()
-            os.fsync(f.fileno())
+        yield tmp
+        fd = os.open(tmp, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+
+
+@contextmanager
+def atomic_open(path: Path, mode: str = "wb"):
+    """Open a temporary sibling of `path` for writing (see `atomic_path`)."""
+    with atomic_path(path) as tmp, open(tmp, mode) as f:
+        yield f
 
 
 def _alive(pid: int) -> bool:
@@ -35,12 +46,12 @@ def _alive(pid: int) -> bool:
 
 
 def remove_stale_temporaries(folder: Path) -> list[Path]:
-    """Remove the temporary files (`NAME.tmpPID`) that `atomic_open` left in `folder` when its
-    process was killed (the pid is no longer running); returns them."""
+    """Remove the temporary files (`STEM.tmpPID.SUFFIX`) that `atomic_path` left in `folder`
+    when its process was killed (the pid is no longer running); returns them."""
     removed = []
     for tmp in Path(folder).glob("*.tmp[0-9]*"):
-        pid = tmp.name.rpartition(".tmp")[2]
-        if pid.isdigit() and int(pid) != os.getpid() and not _alive(int(pid)):
+        pid = re.match(r"\d*", tmp.name.rpartition(".tmp")[2]).group()  # NAME.tmpPID[.suffix]
+        if pid and int(pid) != os.getpid() and not _alive(int(pid)):
             tmp.unlink(missing_ok=True)
             removed.append(tmp)
     return removed

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import imageio.v3 as iio
 from pydantic import ValidationError
-from tqdm import tqdm
 
 from ..io.atomic import atomic_open
+from ..progress import progress_bar
 from .frame import render_frame
 from .frames import RenderError, list_frames, load_frame, one_line, read_run
 from .movie import write_movie
@@ -106,8 +106,8 @@ def render_run(
         todo.append((src, png))
 
     if executor is None or not executor.spawns_processes or len(todo) < 2:
-        for src, png in tqdm(todo, desc=f"render {info.name}", unit="frame",
-                             disable=not progress):
+        for src, png in progress_bar(todo, desc=f"render {info.name}", unit="frame",
+                                     disable=not progress):
             render_png(src, png, settings)
     else:
         _render_on(executor, todo, settings, rdir, progress)
