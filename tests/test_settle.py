@@ -121,7 +121,8 @@ def test_kernel_periodic_ghosts_match_explicit_images():
     images = [np.concatenate([x, fixed]) + np.array([i * box[0], 0, k * box[2]])
               for i in (-1, 0, 1) for k in (-1, 0, 1) if (i, k) != (0, 0)]
     others = np.concatenate([fixed, *images])
-    ref = pair_pass_accelerations(x, others, r, 0.025, 288.0, box, of, 0.8, 15.0, "linear")
+    ref = pair_pass_accelerations(x, others, r, 0.025, 288.0, box, of, 0.8, 15.0, "linear",
+                                  periodic=(True, False, True))
     np.testing.assert_allclose(mine, ref, rtol=0, atol=1e-9 * np.abs(ref).max())
 
 

@@ -37,7 +37,7 @@ def test_closed_box_keeps_every_fluid_particle_inside():
             fluid0 = fluid0 or int(fluid.sum())
             assert int(fluid.sum()) == fluid0
         assert (p.position[fluid] >= 0).all() and (p.position[fluid] <= box).all()
-    assert fluid0 == sim.n_air_init + 200
+    assert fluid0 == sim.n_air_init  # ignition turns air into flames, adds none
     assert np.linalg.norm(sim.particles.velocity, axis=1).max() > 1.0  # the explosion happened
 
 

@@ -81,7 +81,8 @@ class Simulation:
         self.T_a = scene.air.temperature
         self.T_max = max([e.temperature for e in scene.explosion] + [2.0 * self.T_a])
         self.wkind = WEIGHTS[scene.model.weight]
-        self.open_face = np.array(open_faces(scene), np.bool_)
+        self.open_face = np.array(open_faces(scene), np.bool_)  # the open-face support's
+        self.wall_face = ~self.open_face  # the wall support's (taken in `integrate`)
         self.rules = build_rules(scene, self.lattice)
         self.sources = [FlameSource(e) for e in scene.explosion]
         self.pair = PairResult(0)
@@ -149,7 +150,7 @@ class Simulation:
             dt_limit = "frame"
         add_ignition_heating(p.temperature, p.heat_rate, p.heat_target, tdot, p.n, dt)
         integrate(p.position, p.velocity, p.temperature, acc, tdot, p.kind, p.pending, p.n, dt,
-                  self.T_a, p.mass, p.radius, self.box, self.open_face, self.scene.model.c_int,
+                  self.T_a, p.mass, p.radius, self.box, self.wall_face, self.scene.model.c_int,
                   self.pair.wall_force)
         complete_inflow(p, self.box)
         events = self._apply_boundaries(dt)

@@ -78,10 +78,10 @@ def clip_to_frame(time: float, dt: float, next_frame_time: float) -> tuple[float
 
 @njit(parallel=True, cache=True)
 def integrate(pos, vel, temp, acc, tdot, kind, pending, n, dt, T_a, mass, radius, box,
-              open_face, c_int, wall_force):
+              wall_face, c_int, wall_force):
     """Semi-implicit Euler for fluid; pending particles keep their velocity; walls stay.
 
-    Along the normal of each wall face (a face that is not open) a fluid particle's step ends
+    Along the normal of each face with `wall_face` (the scene's walls) a fluid particle's step ends
     where `wall_support_step` puts it; the push that took is added to `wall_force` (force on
     the gas, for the log). Pending inflow particles feel nothing else, but they too are kept
     out of the walls: one that the upwind rule sent in toward the floor near an edge slides
@@ -97,7 +97,7 @@ def integrate(pos, vel, temp, acc, tdot, kind, pending, n, dt, T_a, mass, radius
             pos[i, a] += vel[i, a] * dt
         k = c_int * dt * dt / mass[i]
         for face in range(6):
-            if open_face[face]:
+            if not wall_face[face]:
                 continue
             axis = face // 2
             inward = 1.0 if face % 2 == 0 else -1.0

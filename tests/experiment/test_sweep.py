@@ -55,7 +55,8 @@ def test_the_grid_names_its_runs_by_value_and_seed():
     (["boundary.upwind.c_nar=2,3"],
      "--vary boundary.upwind.c_nar=2: boundary.upwind.c_nar: unknown key; valid keys: variant"),
     (["boundary.upwind.c_near=2,fast"], "--vary boundary.upwind.c_near=fast: "
-                                        "boundary.upwind.c_near: input should be a valid number"),
+                                        "boundary.upwind.c_near: expected a number, "
+                                        "got str 'fast'"),
     (["explosion[3].count=1"], "--vary explosion[3].count=1: --set explosion[3].count: no entry"),
 ])
 def test_bad_vary_is_one_line_and_writes_nothing(tmp_path, capsys, vary, message):
@@ -127,16 +128,16 @@ def test_other_shared_inputs_are_refused(grown, capsys):
 
 
 def test_a_failed_run_fails_the_sweep_and_the_others_finish(tmp_path, monkeypatch, capsys):
-    from kazakami.simulation import Simulation
+    from kazakami import runner
 
-    run = Simulation.run
+    run_scene = runner.run_scene
 
-    def fails_for_seed_2(self, out, **kwargs):
-        if self.scene.scene.seed == 2:
+    def fails_for_seed_2(scene, out, **kwargs):
+        if scene.scene.seed == 2:
             raise FloatingPointError("the step blew up")
-        return run(self, out, **kwargs)
+        return run_scene(scene, out, **kwargs)
 
-    monkeypatch.setattr(Simulation, "run", fails_for_seed_2)
+    monkeypatch.setattr(runner, "run_scene", fails_for_seed_2)
     out = tmp_path / "sweep"
     assert main(["sweep", "demo", "--seeds", "2", "-o", str(out), *TINY]) == 1
     assert capsys.readouterr().err == ("kazakami: error: 1 of 2 runs failed: seed=2: "

@@ -10,6 +10,7 @@ from pathlib import Path
 import numba
 import pytest
 
+import kazakami
 from kazakami import Simulation, load_scene
 from kazakami.export import export_run
 
@@ -39,7 +40,7 @@ def run_dir(tmp_path_factory) -> Path:
     threads = numba.get_num_threads()
     numba.set_num_threads(1)  # a few hundred particles: threads cost more than they save
     try:
-        Simulation(scene).run(out, progress=False)
+        kazakami.run(Simulation(scene), out, progress=False)
     finally:
         numba.set_num_threads(threads)
     return out

@@ -134,4 +134,6 @@ def test_experiment_whose_run_blows_up_fails_in_one_line(tmp_path):
                          "--duration", "0.1", "--set", "model.c_int=1e9", "--set",
                          "air.settle=none", "--no-sheets", "-q")
     assert code == 1 and "Traceback" not in err
-    assert err.strip().splitlines()[-1].startswith("kazakami: error: unstable at step")
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("kazakami: error: ") and "runs failed" in last
+    assert "unstable at step" in last

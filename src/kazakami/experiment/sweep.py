@@ -148,7 +148,9 @@ def _load(sweep: Sweep, overrides: list[str], what: str):
     try:
         return load_scene(sweep.scene, overrides=overrides, resolution=sweep.resolution)
     except SceneError as exc:
-        raise SweepError(f"--vary {what}: " + "; ".join(exc.problems)) from None
+        # the loader blames the flag that set a bad key; here that flag is the --vary itself
+        problems = (p.removeprefix(f"--set {what}: ") for p in exc.problems)
+        raise SweepError(f"--vary {what}: " + "; ".join(problems)) from None
 
 
 def plan_sweep(scene: str, vary: list[str], *, seeds: int = 1, overrides=(),

@@ -95,9 +95,10 @@ def open_faces(lattice: Lattice) -> np.ndarray:
 
 
 def pair_pass_accelerations(air, walls, r, mass, temperature, box, open_face, c_dis, c_int,
-                            weight) -> np.ndarray:
+                            weight, periodic=(False,) * 3) -> np.ndarray:
     """Accelerations (N, 3) of `air` among `walls` from the pair pass with `c_vis = c_con = 0`
-    (the independent check of the minimiser's kernel), in the order of `air`."""
+    plus the wall support of every face neither open nor `periodic` (which the time step takes
+    in `integrate`): the independent check of the minimiser's kernel, in the order of `air`."""
     air = np.asarray(air, np.float64).reshape(-1, 3)
     walls = np.asarray(walls, np.float64).reshape(-1, 3)
     p = Particles(capacity=len(air) + len(walls) + 1)
@@ -109,6 +110,15 @@ def pair_pass_accelerations(air, walls, r, mass, temperature, box, open_face, c_
     rows = np.flatnonzero(p.kind == AIR)
     acc = np.empty((len(air), 3))
     acc[p.id[rows]] = out.acc[rows]  # ids 0..N-1 are the air rows in input order
+    box = np.asarray(box, np.float64)
+    for face in range(6):
+        axis, upper = divmod(face, 2)
+        if open_face[face] or periodic[axis]:
+            continue
+        d_b = box[axis] - air[:, axis] if upper else air[:, axis]
+        inside = d_b < r
+        push = c_int * (r / np.maximum(d_b[inside], 1e-12 * r) - 1.0) / mass
+        acc[inside, axis] += -push if upper else push
     return acc
 
 

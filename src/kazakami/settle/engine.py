@@ -77,6 +77,7 @@ class Relaxer:
         for axis in range(3):
             if self.periodic[axis] and (self.open_face[2 * axis] or self.open_face[2 * axis + 1]):
                 raise ValueError(f"axis {'xyz'[axis]} is periodic and open at once")
+        self.wall_face = ~self.open_face & ~np.repeat(self.periodic, 2)
         self.params = params or FireParams()
         self.skin = self.params.skin * self.r
         self.t_unit = math.sqrt(self.mass * 2.0 * self.r / (12.0 * self.c_int))
@@ -165,7 +166,8 @@ class Relaxer:
         acc = np.empty((n, 3))
         sums = np.empty((n // K.BLOCK + 1, 4))
         K.accelerations(pos, n, nbr, cnt, np.ones(n, np.uint8), v, 2.0 * self.r, 1.0 / self.mass,
-                        self.c_int, self.c_dis, self.wkind, self.box, self.open_face, acc, sums)
+                        self.c_int, self.c_dis, self.wkind, self.box, self.open_face,
+                        self.wall_face, acc, sums)
         out = np.empty((n, 3))
         out[ids] = acc
         return out
@@ -200,7 +202,7 @@ class Relaxer:
         amax = 0.0
         while n:
             K.accelerations(pos, n, nbr, cnt, alive, v, R, inv_m, self.c_int, self.c_dis,
-                            self.wkind, self.box, self.open_face, acc, sums)
+                            self.wkind, self.box, self.open_face, self.wall_face, acc, sums)
             it += 1
             nb = (n + K.BLOCK - 1) // K.BLOCK
             P, vv, aa = (float(np.sum(sums[:nb, c])) for c in range(3))

@@ -71,7 +71,7 @@ def neighbour_table(pos, n_move, origin, h, dims, start, items, rc2, nbr, cnt):
 
 
 @njit(inline="always", cache=True)
-def _acceleration(pos, i, nbr, cnt, R, c_int, c_dis, wkind, box, open_face):
+def _acceleration(pos, i, nbr, cnt, R, c_int, c_dis, wkind, box, open_face, wall_face):
     """Force on movable row `i` (see `accelerations`)."""
     R2 = R * R
     r = 0.5 * R
@@ -97,7 +97,7 @@ def _acceleration(pos, i, nbr, cnt, R, c_int, c_dis, wkind, box, open_face):
             fz += f * dz
     vfx, vfy, vfz, _, _ = open_face_support(pos, i, r, box, open_face, c_dis, c_int, wkind)
     for face in range(6):  # the wall support (its energy is part of what FIRE minimises)
-        if not open_face[face]:
+        if wall_face[face]:
             axis = face // 2
             if face % 2 == 0:
                 push = wall_push(pos[i, axis], r, c_int)
@@ -114,9 +114,10 @@ def _acceleration(pos, i, nbr, cnt, R, c_int, c_dis, wkind, box, open_face):
 
 @njit(parallel=True, cache=True)
 def accelerations(pos, n_move, nbr, cnt, alive, v, R, inv_m, c_int, c_dis, wkind, box, open_face,
-                  acc, sums):
+                  wall_face, acc, sums):
     """Conservative acceleration of the movable rows: pair repulsion within `R = 2 r` plus one
-    virtual neighbour per open face at `min(d_b, 0) - 2 r c_dis` (SPEC §5 [choice, continuity]).
+    virtual neighbour per open face at `min(d_b, 0) - 2 r c_dis` (SPEC §5 [choice, continuity])
+    plus the wall support of each face with `wall_face` (neither open nor periodic).
     Rows with `alive[i] == 0` (deleted, parked far away until the next rebuild) get zero.
 
     Also FIRE's sums per block of rows: sums[b] = (a·v, v·v, a·a, max |a|^2)."""
@@ -132,7 +133,8 @@ def accelerations(pos, n_move, nbr, cnt, alive, v, R, inv_m, c_int, c_dis, wkind
                 acc[i, 1] = 0.0
                 acc[i, 2] = 0.0
                 continue
-            fx, fy, fz = _acceleration(pos, i, nbr, cnt, R, c_int, c_dis, wkind, box, open_face)
+            fx, fy, fz = _acceleration(pos, i, nbr, cnt, R, c_int, c_dis, wkind, box, open_face,
+                                       wall_face)
             ax = fx * inv_m
             ay = fy * inv_m
             az = fz * inv_m
