@@ -10,9 +10,8 @@ run: 18,000 pending of 120,000 particles were measured in `fig9a-inflow` at reso
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
+import harness
 import numpy as np
 
 from kazakami.boundaries import StepContext
@@ -26,7 +25,7 @@ from kazakami.scene import load_scene
 SIDES = [FACE_INDEX[f] for f in ("x-", "x+", "z-", "z+")]
 
 
-def one_stage(scene, events: int, pending: int, seed: int) -> float:
+def one_stage(scene, events: int, pending: int, seed: int) -> harness.Sample:
     lat = lattice_for(scene)
     box = np.array(lat.size)
     rng = np.random.default_rng(seed)
@@ -43,9 +42,9 @@ def one_stage(scene, events: int, pending: int, seed: int) -> float:
                       scene.air.temperature, 0.0, 0.01)
     ctx.events.outflow[FACE_INDEX["y+"]] = events
     rule = FixedInflow(SIDES, scene, lat)
-    t0 = time.perf_counter()
-    rule.apply(ctx)
-    return time.perf_counter() - t0
+    with harness.stopwatch() as s:
+        rule.apply(ctx)
+    return s
 
 
 def main() -> None:
@@ -55,11 +54,14 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--resolution", type=float, default=0.5)
     args = ap.parse_args()
+    machine = harness.print_header("boundary rules: one fixed-inflow stage")
     scene = load_scene("fig9a-inflow", resolution=args.resolution)
     one_stage(scene, 10, 10, 0)  # compile
-    times = [one_stage(scene, args.events, args.pending, s) for s in range(args.repeat)]
+    timer = harness.Timer([one_stage(scene, args.events, args.pending, s)
+                           for s in range(args.repeat)])
     print(f"fixed inflow: {args.events} events, {args.pending} pending: "
-          f"median {statistics.median(times) * 1e3:.1f} ms (of {args.repeat})")
+          f"{timer.line(unit='ms')}")
+    harness.print_footer(machine)
 
 
 if __name__ == "__main__":

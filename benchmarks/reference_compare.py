@@ -29,29 +29,16 @@
 from __future__ import annotations
 
 import argparse
-import json
-import os
-import statistics
 import sys
 import time
-from pathlib import Path
 
+import harness
 import numpy as np
-
-HERE = Path(__file__).resolve().parent
-TARGET_RATIO = 8.0
-
-
-sys.path.insert(0, str(HERE))  # the sibling benchmark scripts (benchmarks/ is no package)
-
-
 import reference_step as rs
 import scaling
-import step_throughput as st
+from harness import median
 
-
-def _med(xs):
-    return statistics.median(xs) if xs else None
+TARGET_RATIO = 8.0
 
 
 def build(args):
@@ -140,18 +127,15 @@ def measure(sim, args, params) -> dict:
     kz, rf, r1, kf = [], [], [], []
     for k in range(max(args.steps, args.ref_steps)):
         if k < args.steps:
-            b0, c0, t0 = st.system_busy_s(), time.process_time(), time.perf_counter()
-            rec = sim.step()
-            wall = time.perf_counter() - t0
-            kz.append({"wall_s": wall, "n": int(sim.particles.n), "dt": rec.dt,
-                       "n_flame": rec.counts["n_flame"], **_others(b0, c0, wall)})
+            with harness.stopwatch() as s:
+                rec = sim.step()
+            kz.append({"n": int(sim.particles.n), "dt": rec.dt,
+                       "n_flame": rec.counts["n_flame"], **_timing(s)})
         if k < args.ref_steps:
-            b0, c0, t0 = st.system_busy_s(), time.process_time(), time.perf_counter()
-            r = ref.step()
-            wall = time.perf_counter() - t0
-            rf.append({"wall_s": wall, "n": ref.n, "dt": r["dt"], "stages_s": r["stages_s"],
-                       "pairs": r["n_pairs"], "candidates": r["n_candidates"],
-                       **_others(b0, c0, wall)})
+            with harness.stopwatch() as s:
+                r = ref.step()
+            rf.append({"n": ref.n, "dt": r["dt"], "stages_s": r["stages_s"],
+                       "pairs": r["n_pairs"], "candidates": r["n_candidates"], **_timing(s)})
         if one is not None and k < 1:
             t0 = time.perf_counter()
             r = one.step()
@@ -166,36 +150,33 @@ def measure(sim, args, params) -> dict:
             "kazakami_force_stages_s": kf}
 
 
-def _others(b0, c0, wall) -> dict:
-    b1 = st.system_busy_s()
-    cpu = time.process_time() - c0
-    others = None if b0 is None else max(0.0, (b1 - b0) - cpu) / wall
-    return {"cpu_s": cpu, "other_cores": others}
+def _timing(s: harness.Sample) -> dict:
+    return {"wall_s": s.wall_s, "cpu_s": s.cpu_s, "other_cores": s.other_cores}
 
 
 def summarise(m: dict) -> dict:
     kz, rf = m["kazakami"], m["reference"]
     force_keys = ("radii", "trees_and_pairs", "pair_terms", "particle_terms")
     out = {
-        "kazakami_s_per_step": _med([s["wall_s"] for s in kz]),
-        "kazakami_particle_steps_per_s": _med([s["n"] / s["wall_s"] for s in kz]),
-        "kazakami_particles": _med([s["n"] for s in kz]),
+        "kazakami_s_per_step": median([s["wall_s"] for s in kz]),
+        "kazakami_particle_steps_per_s": median([s["n"] / s["wall_s"] for s in kz]),
+        "kazakami_particles": median([s["n"] for s in kz]),
         "kazakami_flames": [min(s["n_flame"] for s in kz), max(s["n_flame"] for s in kz)],
-        "kazakami_other_cores": _med([s["other_cores"] for s in kz
+        "kazakami_other_cores": median([s["other_cores"] for s in kz
                                       if s["other_cores"] is not None]),
-        "kazakami_cpu_per_wall": _med([s["cpu_s"] / s["wall_s"] for s in kz]),
-        "reference_s_per_step": _med([s["wall_s"] for s in rf]),
-        "reference_particle_steps_per_s": _med([s["n"] / s["wall_s"] for s in rf]),
-        "reference_particles": _med([s["n"] for s in rf]),
-        "reference_other_cores": _med([s["other_cores"] for s in rf
+        "kazakami_cpu_per_wall": median([s["cpu_s"] / s["wall_s"] for s in kz]),
+        "reference_s_per_step": median([s["wall_s"] for s in rf]),
+        "reference_particle_steps_per_s": median([s["n"] / s["wall_s"] for s in rf]),
+        "reference_particles": median([s["n"] for s in rf]),
+        "reference_other_cores": median([s["other_cores"] for s in rf
                                        if s["other_cores"] is not None]),
-        "reference_cpu_per_wall": _med([s["cpu_s"] / s["wall_s"] for s in rf]),
-        "reference_stages_s": {k: _med([s["stages_s"][k] for s in rf])
+        "reference_cpu_per_wall": median([s["cpu_s"] / s["wall_s"] for s in rf]),
+        "reference_stages_s": {k: median([s["stages_s"][k] for s in rf])
                                for k in rf[0]["stages_s"]},
-        "reference_pairs_per_step": _med([s["pairs"] for s in rf]),
-        "reference_candidates_per_step": _med([s["candidates"] for s in rf]),
-        "kazakami_force_stages_s": _med(m["kazakami_force_stages_s"]),
-        "reference_force_stages_s": _med([sum(s["stages_s"][k] for k in force_keys)
+        "reference_pairs_per_step": median([s["pairs"] for s in rf]),
+        "reference_candidates_per_step": median([s["candidates"] for s in rf]),
+        "kazakami_force_stages_s": median(m["kazakami_force_stages_s"]),
+        "reference_force_stages_s": median([sum(s["stages_s"][k] for k in force_keys)
                                           for s in rf]),
     }
     out["ratio"] = out["kazakami_particle_steps_per_s"] / out["reference_particle_steps_per_s"]
@@ -214,9 +195,8 @@ def print_report(rep: dict) -> None:
     s, a, c = rep["summary"], rep["agreement"], rep["step_check"]
     th = rep["threads"]
     print()
-    print(f"machine: {rep['machine'].get('lscpu Model name', '?')}, "
-          f"{rep['machine'].get('cpu_count')} CPUs; numba threads {th['numba_threads_used']} "
-          f"({th['threading_layer']}); scipy {rep['scipy']}; code {rep['code']}")
+    print(f"numba threads {th['numba_threads_used']} ({th['threading_layer']}); scipy "
+          f"{rep['scipy']}; code {rep['code']}")
     print(f"scene: fig9a {' '.join(rep['setup']['overrides'][1:])}; "
           f"{rep['setup']['preroll_steps']} steps before measuring")
     print()
@@ -306,7 +286,8 @@ def main(argv=None) -> int:
     import scipy
 
     numba.set_num_threads(args.threads)
-    machine = st.machine_info()
+    machine = harness.print_header(f"kazakami against a cKDTree + numpy reference: "
+                                   f"~{args.particles:,} air")
     print(f"building ~{args.particles:,} air and stepping until flames exist ...", flush=True)
     sim, setup = build(args)
     params = rs.ReferenceParams.from_scene(sim.scene)
@@ -317,21 +298,19 @@ def main(argv=None) -> int:
     agreement = check_forces(sim, params)
     step_check = check_step(sim, params)
     if args.wait_idle > 0:
-        setup["other_cores_at_start"] = st.wait_for_idle(args.wait_idle)
+        setup["other_cores_at_start"] = harness.wait_for_idle(args.wait_idle).other_cores
     print(f"measuring {args.steps} kazakami and {args.ref_steps} reference steps ...",
           flush=True)
     raw = measure(sim, args, params)
-    machine["loadavg_end"] = list(os.getloadavg())
+    code = harness.code_fingerprint()
     report = {"machine": machine, "scipy": scipy.__version__, "args": vars(args),
               "setup": setup, "params": params.__dict__, "agreement": agreement,
               "step_check": step_check, "summary": summarise(raw), "raw": raw,
-              "threads": st._threads_info(), "target_ratio": TARGET_RATIO}
-    code = st.code_fingerprint()
-    report["code"] = f"{code['git']}/{code['src_sha1']}"
+              "threads": harness.threads_info(), "target_ratio": TARGET_RATIO,
+              "code": f"{code['git']}/{code['src_sha1']}"}
     print_report(report)
-    if args.json:
-        Path(args.json).write_text(json.dumps(report, indent=1))
-        print(f"wrote {args.json}")
+    harness.print_footer(machine)
+    harness.write_json(args.json, report)
     return 0
 
 

@@ -8,9 +8,8 @@ earlier way (a parallel gather per field into a scratch buffer and back), in one
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
+import harness
 import numpy as np
 
 from kazakami.particles import FIELDS, Particles, _gather
@@ -40,17 +39,22 @@ def main() -> None:
     ap.add_argument("--share", type=float, default=0.002, help="share of rows deleted")
     ap.add_argument("--repeat", type=int, default=7)
     args = ap.parse_args()
+    machine = harness.print_header("row deletion: Particles.remove")
     doomed = np.random.default_rng(1).random(args.rows) < args.share
-    times = {"gather per field (before)": [], "one in-place pass (now)": []}
-    for _ in range(args.repeat + 1):  # the first round compiles
-        for label, fn in zip(times, (remove_by_gather, Particles.remove)):
+    timers = {label: harness.Timer()
+              for label in ("gather per field (before)", "one in-place pass (now)")}
+    for r in range(args.repeat + 1):  # the first round compiles and is not counted
+        for timer, fn in zip(timers.values(), (remove_by_gather, Particles.remove)):
             p = filled(args.rows)
-            t0 = time.perf_counter()
-            fn(p, doomed)
-            times[label].append(time.perf_counter() - t0)
-    print(f"{args.rows:,} rows, {int(doomed.sum()):,} deleted, median of {args.repeat}:")
-    for label, ts in times.items():
-        print(f"  {label:28s} {statistics.median(ts[1:]) * 1e3:7.1f} ms")
+            if r == 0:
+                fn(p, doomed)
+                continue
+            with timer.measure():
+                fn(p, doomed)
+    print(f"{args.rows:,} rows, {int(doomed.sum()):,} deleted:")
+    for label, timer in timers.items():
+        print(f"  {label:28s} {timer.line(unit='ms')}")
+    harness.print_footer(machine)
 
 
 if __name__ == "__main__":

@@ -16,10 +16,11 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
 import sys
 import tempfile
 import time
+
+import harness
 
 
 def main(argv=None) -> int:
@@ -52,6 +53,8 @@ def main(argv=None) -> int:
     from kazakami.render.synthetic import fireball_frame
 
     t_import = time.perf_counter() - t0
+    machine = harness.print_header(f"kazakami render throughput: {args.width}x{args.height}, "
+                                   f"{args.particles:,} particles")
     if args.threads:
         numba.set_num_threads(args.threads)
 
@@ -63,12 +66,11 @@ def main(argv=None) -> int:
     render_frame(frames[0], st)
     t_warm = time.perf_counter() - t0
 
-    per_frame = []
+    per_frame = harness.Timer()
     for f in frames:
         for _ in range(args.repeat):
-            t0 = time.perf_counter()
-            img = render_frame(f, st)
-            per_frame.append(time.perf_counter() - t0)
+            with per_frame.measure():
+                img = render_frame(f, st)
     assert img.shape == (args.height, args.width, 3)
 
     # Stage breakdown on the middle frame (median of 3).
@@ -97,20 +99,17 @@ def main(argv=None) -> int:
             parts.setdefault(k, []).append(v)
 
     n_flame = int((f["kind"] == 1).sum())
-    print(f"kazakami render throughput: {args.width}x{args.height}, {n_flame} flame particles")
-    print(f"  machine: {os.cpu_count()} cores, numba {numba.__version__}, "
-          f"{numba.get_num_threads()} threads, layer {numba.threading_layer()}")
+    print(f"  {n_flame} flame particles in the middle frame; {numba.get_num_threads()} numba "
+          f"threads, layer {numba.threading_layer()}")
     print(f"  grid {grid.shape[0]}x{grid.shape[1]}x{grid.shape[2]} voxels of {st.voxel_size}, "
           f"step {st.step} voxel, smoothing {st.smoothing}")
     print(f"  import: {t_import:.2f} s")
     print(f"  JIT warm-up (first frame, {'compiling' if args.cold else 'from cache'}): "
           f"{t_warm:.2f} s")
-    print(f"  per frame over {len(per_frame)} renders of {len(frames)} stages: "
-          f"median {statistics.median(per_frame):.3f} s, "
-          f"min {min(per_frame):.3f} s, max {max(per_frame):.3f} s")
-    print(f"  load average (1 min) at the end: {os.getloadavg()[0]:.2f}")
+    print(f"  per frame over {len(frames)} stages: {per_frame.line(noun='renders')}")
     print("  stages (middle frame, median of 3): "
-          + ", ".join(f"{k} {statistics.median(v) * 1e3:.0f} ms" for k, v in parts.items()))
+          + ", ".join(f"{k} {harness.median(v) * 1e3:.0f} ms" for k, v in parts.items()))
+    harness.print_footer(machine)
     return 0
 
 

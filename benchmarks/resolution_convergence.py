@@ -27,11 +27,10 @@ import time
 import tomllib
 from pathlib import Path
 
+import harness
 import numpy as np
 
 from kazakami.analysis import compare_runs
-from kazakami.analysis.runs import read_log
-from kazakami.scene.schema import FACE_NAMES
 
 SIDES = ("x-", "x+", "y+", "z-", "z+")  # the open faces of the paper's scenes
 
@@ -61,21 +60,16 @@ def run_case(out: Path, scene: str, f: float, duration: float, sets: list[str]) 
 
 
 def log_stats(run: Path) -> dict:
-    log = read_log(run / "log.csv")
-    v = np.asarray(log["v_max"], float)
+    fig = harness.log_figures(run)
     air0 = json.loads((run / "summary.json").read_text())["n_air_init"]
-    out = {f: int(np.sum(log[f"outflow_{f}"])) for f in FACE_NAMES}
     stats = {
-        "steps": len(v), "v_max": float(v.max()), "v_med": float(np.median(v)),
-        "wall_time": float(log["wall_time"][-1]),
-        "wall_corrections": int(np.sum(log["wall_corrections"])),
-        "inflow": int(sum(np.sum(log[f"inflow_{f}"]) for f in FACE_NAMES)),
-        "outflow": out, "air0": int(air0),
-        "particle_steps": float(np.sum(np.asarray(log["n_air"]) + np.asarray(log["n_flame"])
-                                       + np.asarray(log["n_wall"]) + np.asarray(log["n_pending"]))),
+        "steps": fig["steps"], "v_max": fig["v_max"]["max"], "v_med": fig["v_max"]["median"],
+        "wall_time": fig["wall_time"], "wall_corrections": fig["wall_corrections"],
+        "inflow": sum(fig["inflow"].values()), "outflow": fig["outflow"], "air0": int(air0),
+        "particle_steps": fig["particle_steps"],
     }
-    if "wall_impulse" in log:  # logs written before the column existed lack it
-        stats["wall_impulse"] = float(np.sum(log["wall_impulse"]))
+    if "wall_impulse" in fig:
+        stats["wall_impulse"] = fig["wall_impulse"]
     with open(run / "scene.toml", "rb") as fh:
         stats["air_mass"] = float(tomllib.load(fh)["air"]["mass"])
     return stats
@@ -138,6 +132,8 @@ def main(argv=None) -> int:
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     ap.add_argument("--measure-only", action="store_true", help="run nothing new")
     args = ap.parse_args(argv)
+    machine = harness.print_header(f"resolution convergence: {', '.join(args.scenes)} at f = "
+                                   f"{', '.join(f'{f:g}' for f in args.resolutions)}")
     if not args.measure_only:
         for f in sorted(args.resolutions):
             for scene in args.scenes:
@@ -149,6 +145,7 @@ def main(argv=None) -> int:
             print(table(scene, rows) + "\n", flush=True)
             report[scene] = rows
     (args.out / "convergence.json").write_text(json.dumps(report, indent=1, default=float))
+    harness.print_footer(machine, children=True)  # the children: the `kazakami run`s
     return 0
 
 

@@ -30,20 +30,12 @@ The spread is max / min of the cases' median particle-steps/s (target: within 25
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import os
 import re
 import sys
 import time
-from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-
-
-sys.path.insert(0, str(HERE))  # the sibling benchmark scripts (benchmarks/ is no package)
-
-
+import harness
 import step_throughput as st
 
 # fig9a: 180 x 72 x 72 lattice cells, 964,549 particles; lateral explosion of 50,000 flames in 1 s
@@ -142,7 +134,7 @@ def _worker_argv(spec: dict, args) -> list[str]:
 
 def run_case(spec: dict, args) -> dict:
     t0 = time.perf_counter()
-    raw = st._run_worker(_worker_argv(spec, args))
+    raw = harness.run_worker(st.__file__, _worker_argv(spec, args))
     summary = st.summarise_case([raw])
     stages = summary["stages_median_s"]
     return {
@@ -240,7 +232,7 @@ def main(argv=None) -> int:
     specs = [case_spec(c.strip(), args.scene_emission) for c in args.cases.split(",")
              if c.strip()]
     results = []
-    machine = st.machine_info()
+    machine = harness.print_header(f"scaling: cases {args.cases}, {args.steps} steps each")
     for spec in specs:
         print(f"{spec['name']}: {spec['scene']} {' '.join(spec['overrides'])} "
               f"(~{spec['particles']:,} particles), {args.steps} steps ...", flush=True)
@@ -251,16 +243,13 @@ def main(argv=None) -> int:
               f"{r['peak_bytes_per_particle']:.0f} B/particle peak "
               f"({r['preroll_steps']} steps before measuring, {r['wall_s']:.0f} s)", flush=True)
         results.append(r)
-    machine["loadavg_end"] = list(os.getloadavg())
     print_table(results)
-    if args.json:
-        report = {"machine": machine, "args": vars(args), "cases": results,
-                  "spread": spread([r["particle_steps_per_s"] for r in results]),
-                  "spread_uncontended": spread([r["uncontended_particle_steps_per_s"]
-                                                for r in results]),
-                  "spread_target": SPREAD_TARGET}
-        Path(args.json).write_text(json.dumps(report, indent=1))
-        print(f"wrote {args.json}")
+    harness.print_footer(machine)
+    harness.write_json(args.json, {
+        "machine": machine, "args": vars(args), "cases": results,
+        "spread": spread([r["particle_steps_per_s"] for r in results]),
+        "spread_uncontended": spread([r["uncontended_particle_steps_per_s"] for r in results]),
+        "spread_target": SPREAD_TARGET})
     return 0
 
 

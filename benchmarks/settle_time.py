@@ -23,43 +23,11 @@ import os
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 import argparse
-import json
 import sys
 import tempfile
 import time
 
-
-def cpu_jiffies():
-    """(busy jiffies of the whole machine, jiffies of this process) from /proc."""
-    try:
-        with open("/proc/stat") as f:
-            fields = [int(v) for v in f.readline().split()[1:]]
-        busy = sum(fields) - fields[3] - (fields[4] if len(fields) > 4 else 0)
-        with open(f"/proc/{os.getpid()}/stat") as f:
-            st = f.read().rsplit(")", 1)[1].split()
-        own = int(st[11]) + int(st[12])  # utime + stime
-        return busy, own
-    except OSError:
-        return None
-
-
-def others_cores(before, after, seconds):
-    """Average number of cores used by other processes between two `cpu_jiffies()`."""
-    if before is None or after is None or seconds <= 0:
-        return float("nan")
-    hz = os.sysconf("SC_CLK_TCK")
-    return max(0.0, ((after[0] - before[0]) - (after[1] - before[1])) / hz / seconds)
-
-
-def wait_idle(limit_s: float) -> float:
-    """Wait up to `limit_s` for a 5 s window in which others use under 0.25 cores."""
-    t0 = time.time()
-    while time.time() - t0 < limit_s:
-        b = cpu_jiffies()
-        time.sleep(5.0)
-        if others_cores(b, cpu_jiffies(), 5.0) < 0.25:
-            break
-    return time.time() - t0
+import harness
 
 
 def main(argv=None):
@@ -74,6 +42,7 @@ def main(argv=None):
     ap.add_argument("--json", default=None, help="also write the numbers to this file")
     args = ap.parse_args(argv)
 
+    machine = harness.print_header(f"settle time: {args.scene}")
     import numba
     import numpy as np
 
@@ -100,17 +69,14 @@ def main(argv=None):
           f"{numba.get_num_threads()} threads, layer {numba.threading_layer()}, "
           f"OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY')}")
 
-    waited = wait_idle(args.wait_idle) if args.wait_idle > 0 else 0.0
-    if waited:
-        print(f"waited {waited:.0f} s for a quiet machine")
+    if args.wait_idle > 0:
+        harness.wait_for_idle(args.wait_idle, window=5.0)
 
     with tempfile.TemporaryDirectory(prefix="kazakami-settle-") as tmp:
         cache_dir = args.cache_dir or tmp
-        b = cpu_jiffies()
-        t = time.perf_counter()
-        cold = settle_atmosphere(scene, lattice, cache_dir=cache_dir, progress=args.progress)
-        cold_s = time.perf_counter() - t
-        load = others_cores(b, cpu_jiffies(), cold_s)
+        with harness.stopwatch() as s_cold:
+            cold = settle_atmosphere(scene, lattice, cache_dir=cache_dir, progress=args.progress)
+        cold_s, load = s_cold.wall_s, s_cold.other_cores
         if cold.cached:
             print("note: the result was already in the cache folder given; pass an empty one "
                   "for a cold settle")
@@ -134,7 +100,7 @@ def main(argv=None):
         "cache_load_seconds": round(warm_s, 3),
         "cache_hit": bool(warm.cached),
         "cache_identical": same,
-        "others_cores_during_settle": round(load, 2),
+        "others_cores_during_settle": None if load is None else round(load, 2),
         "threads": numba.get_num_threads(),
         "jit_warmup_seconds": round(jit, 2),
     }
@@ -144,10 +110,10 @@ def main(argv=None):
           f"{len(cold.air_position):,} left")
     print(f"max |a|:      {cold.max_acceleration:.4g} (tolerance {scene.air.settle_tolerance})")
     print(f"cache load:   {warm_s:8.3f} s  (hit: {warm.cached}, identical: {same})")
-    print(f"other processes used {load:.2f} cores on average during the settle")
-    if args.json:
-        with open(args.json, "w") as f:
-            json.dump(out, f, indent=2)
+    if load is not None:
+        print(f"other processes used {load:.2f} cores on average during the settle")
+    harness.print_footer(machine)
+    harness.write_json(args.json, {**out, "machine": machine})
     return 0
 
 

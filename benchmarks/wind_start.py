@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 
+import harness
 import numpy as np
 
 OPEN = ("x-", "x+", "y+", "z-", "z+")
@@ -40,8 +41,10 @@ def measure(packing: str, duration: float, cap: float | None, wind: tuple[float,
     inflow = np.zeros(6, np.int64)
     step, next_report, most = 0, 1.0, 0
     heading = np.arctan2(wind[1], wind[0])
+    steps = harness.Timer()
     while sim.time < duration - 1e-9:
-        rec = sim.step()
+        with steps.measure(particles=sim.particles.n):
+            rec = sim.step()
         step += 1
         inflow += rec.events.inflow
         p = sim.particles
@@ -70,6 +73,7 @@ def measure(packing: str, duration: float, cap: float | None, wind: tuple[float,
           f"N_air_init (at most {most / sim.n_air_init:.3f}; N_air_init {sim.n_air_init}, cap "
           f"{scene.boundary.upwind.cap_factor}), injections per face (x-, x+, y-, y+, z-, z+) "
           f"{inflow.tolist()}")
+    print(f"{packing:>10}  steps: {steps.line(noun='steps')}")
 
 
 def main(argv=None) -> None:
@@ -85,8 +89,10 @@ def main(argv=None) -> None:
     wind = tuple(float(v) for v in args.wind.split(","))
     if len(wind) != 2:
         ap.error(f"--wind: expected two numbers u_x,u_z, got {args.wind!r}")
+    machine = harness.print_header(f"wind start: u = {args.wind}, {args.duration:g} s")
     for packing in args.packing or ["disordered", "fcc"]:
         measure(packing, args.duration, args.cap, wind, args.seed)
+    harness.print_footer(machine)
 
 
 if __name__ == "__main__":
