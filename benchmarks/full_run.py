@@ -1,0 +1,203 @@
+"""A whole scene through the normal run loop, timed: what `kazakami run SCENE` costs end to end.
+
+The scene is loaded as `kazakami run` loads it (`--resolution`, `--duration`, `--set`), the
+`Simulation` is built (the settle included) and run with `sim.run(OUT)`, which writes the
+frames, the log and the checkpoints. Then OUT/log.csv is read and the script prints the steps,
+wall time, seconds per step, particle-steps/s, mean dt and how often each limit set it, v_max
+percentiles, wall corrections (in all and per million particle-steps), outflow and inflow per
+face, the bytes left in OUT, peak memory, and the scene's row of the paper's Table 1 if it has
+one.
+
+    python benchmarks/full_run.py demo --duration 0.3
+    python benchmarks/full_run.py fig9a-upwind --resolution 0.4 --duration 2 -o /tmp/r --json r.json
+
+A Table 1 run (`fig9a-upwind`, ...) is compared with its own row; a bare domain name (`fig9a`,
+kazakami's defaults) with the row of the paper's upwind run of that domain. The paper timed
+its whole runs at full resolution on a 4-core Core i7, so only a run at resolution 1 for the
+scene's whole duration is comparable, and then only across machines.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+from pathlib import Path
+
+import harness
+from step_stages import StageTimer
+
+BAD_INPUT = 2  # as `kazakami run`
+
+
+def table1_row(name: str) -> tuple[dict, str] | None:
+    """The paper's Table 1 row of scene `name` (and the run it belongs to): its own, or for a
+    bare domain name the row of the paper's upwind run of that domain."""
+    from kazakami.scene.paper import table1
+
+    rows = {r["scene"]: r for r in table1()}
+    for run in (name, f"{name}-upwind"):
+        if run in rows:
+            return rows[run], run
+    return None
+
+
+def folder_bytes(folder: Path) -> dict[str, int]:
+    """Bytes per entry of `folder` (files, and folders in all), and the total."""
+    sizes = {p.name: sum(f.stat().st_size for f in ([p] if p.is_file() else p.rglob("*"))
+                         if f.is_file())
+             for p in sorted(folder.iterdir())}
+    return {**sizes, "total": sum(sizes.values())}
+
+
+def measure(scene, out: Path) -> dict:
+    """Build and run `scene` into `out`; the timings, memory and log figures."""
+    from kazakami.simulation import Simulation
+
+    base_rss = harness.rss_bytes()
+    peak_reset = harness.reset_peak()
+    with harness.stopwatch() as build:
+        sim = Simulation(scene, progress=True)
+    timer = StageTimer()
+    timer.patch(sim, "step", "step")  # the steps alone, without writing frames and the log
+    with harness.stopwatch() as run:
+        summary = sim.run(out)
+    peak = harness.peak_rss_bytes()
+    log = harness.log_figures(out)
+    steps, particle_steps = log["steps"], log["particle_steps"]
+    s = sim.settle
+    return {
+        "scene": scene.scene.name, "duration": scene.scene.duration,
+        "interrupted": summary.interrupted, "frames": summary.frames,
+        "n_air_init": int(sim.n_air_init), "counts_end": sim.counts(),
+        "build_s": build.wall_s,
+        "settle": {"method": s.method, "seconds": s.seconds, "cached": s.cached,
+                   "iterations": s.iterations, "removed": s.removed},
+        "wall_s": summary.wall_time, "in_step_s": timer.current.get("step", 0.0),
+        "cpu_per_wall": run.cpu_s / run.wall_s, "other_cores": run.other_cores,
+        "seconds_per_step": summary.wall_time / max(steps, 1),
+        "particle_steps_per_s": particle_steps / summary.wall_time,
+        "wall_corrections_per_million_particle_steps":
+            1e6 * log["wall_corrections"] / max(particle_steps, 1.0),
+        "log": log,
+        "bytes": folder_bytes(out),
+        "memory": {"baseline_rss_mib": base_rss / harness.MIB, "peak_reset": peak_reset,
+                   "peak_rss_mib": peak / harness.MIB,
+                   "peak_above_baseline_bytes_per_particle":
+                       (peak - base_rss) / max(sim.particles.n, 1) if peak_reset else None},
+    }
+
+
+def paper_comparison(r: dict, name: str, comparable: bool) -> dict | None:
+    found = table1_row(name)
+    if found is None:
+        return None
+    row, run = found
+    particles = row["air"] + row["wall"]
+    return {"run": run, "row": row, "comparable": comparable,
+            "particle_steps_per_s": particles / row["seconds_per_step"],
+            "steps_ratio": r["log"]["steps"] / row["steps"],
+            "seconds_per_step_ratio": r["seconds_per_step"] / row["seconds_per_step"]}
+
+
+def print_report(r: dict) -> None:
+    log, mem, s = r["log"], r["memory"], r["settle"]
+    print()
+    print(f"{r['scene']}: {r['duration']:g} s simulated, {r['frames']} frames"
+          + (" (stopped by Ctrl-C)" if r["interrupted"] else "")
+          + f"; air at t = 0: {r['n_air_init']:,}; at the end: "
+          + ", ".join(f"{k[2:]} {v:,}" for k, v in r["counts_end"].items()))
+    settle = "from the cache" if s["cached"] else f"{s['iterations']:,} evaluations"
+    print(f"build Simulation      {r['build_s']:8.2f} s (settle {s['method']}: "
+          f"{s['seconds']:.2f} s, {settle})")
+    print(f"steps                 {log['steps']:8,}")
+    print(f"wall time             {r['wall_s']:8.2f} s ({r['in_step_s']:.2f} s in step(), the "
+          f"rest writing frames, log and checkpoints)")
+    print(f"seconds per step      {r['seconds_per_step']:8.4f}")
+    print(f"particle-steps/s      {r['particle_steps_per_s'] / 1e6:8.2f} M "
+          f"({log['particle_steps']:,.0f} particle-steps)")
+    print(f"CPU s per wall s      {r['cpu_per_wall']:8.2f} (other processes: "
+          f"{'?' if r['other_cores'] is None else format(r['other_cores'], '.2f')} cores)")
+    print(f"mean dt               {log['dt_mean']:8.2e} s; limited by "
+          + ", ".join(f"{k} {v:,}" for k, v in log["dt_limits"].items()))
+    v = log["v_max"]
+    print(f"v_max                 median {v['median']:.2f}, p90 {v['p90']:.2f}, p99 "
+          f"{v['p99']:.2f}, max {v['max']:.2f}")
+    print(f"wall corrections      {log['wall_corrections']:8,} "
+          f"({r['wall_corrections_per_million_particle_steps']:.2f} per million particle-steps)"
+          + (f"; wall impulse {log['wall_impulse']:.4g}" if "wall_impulse" in log else ""))
+    faces = list(log["outflow"])
+    print(f"{'per face':22}" + "".join(f"{f:>9}" for f in faces) + f"{'all':>10}")
+    for what in ("outflow", "inflow"):
+        print(f"  {what:20}" + "".join(f"{log[what][f]:9,}" for f in faces)
+              + f"{sum(log[what].values()):10,}")
+    b = r["bytes"]
+    print(f"bytes in OUT          {b['total'] / harness.MIB:8.1f} MiB ("
+          + ", ".join(f"{k} {v / harness.MIB:.1f}" for k, v in b.items() if k != "total") + ")")
+    per = mem["peak_above_baseline_bytes_per_particle"]
+    print(f"peak memory           {mem['peak_rss_mib']:8.0f} MiB resident (baseline after "
+          f"imports {mem['baseline_rss_mib']:.0f} MiB"
+          + ("" if per is None else f"; {per:.0f} B per particle above it") + ")")
+    p = r.get("paper")
+    if p is None:
+        print("paper: no Table 1 row for this scene")
+        return
+    row = p["row"]
+    print(f"paper, Table 1 row {row['figure']} ({p['run']}, {row['setting']}): "
+          f"{row['air']:,} air + {row['wall']:,} wall, {row['flame']:,} flames, {row['steps']:,} "
+          f"steps, {row['seconds']:,.0f} s, {row['seconds_per_step']} s/step = "
+          f"{p['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s (air + wall; 4-core i7)")
+    print(f"  this run: {p['steps_ratio']:.3f} x the paper's steps, "
+          f"{p['seconds_per_step_ratio']:.3f} x its seconds per step"
+          + ("" if p["comparable"] else "  <-- not the paper's run (resolution, duration or "
+                                        "--set differ): not comparable"))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("scene", help="a .toml path or a built-in name (kazakami scenes)")
+    ap.add_argument("--resolution", type=float, metavar="F",
+                    help="coarser preview, 0 < F <= 1 (as kazakami run)")
+    ap.add_argument("--duration", type=float, metavar="T",
+                    help="simulated seconds (overrides scene.duration)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=TOML",
+                    help="override a scene key, e.g. --set air.settle=none")
+    ap.add_argument("-o", "--output", metavar="OUT",
+                    help="run folder; refused if it holds a run (default: a temporary folder, "
+                         "deleted at the end)")
+    ap.add_argument("--json", metavar="PATH", help="also write the figures as JSON ('-': stdout)")
+    args = ap.parse_args(argv)
+
+    from kazakami.cli import _load  # the scene exactly as `kazakami run` loads it
+    from kazakami.runner import OutputFolderError, prepare_output
+    from kazakami.scene import SceneError
+
+    try:
+        scene = _load(args)
+    except SceneError as exc:
+        print(f"full_run: error: {exc}", file=sys.stderr)
+        return BAD_INPUT
+    machine = harness.print_header(
+        f"full run: {args.scene}, resolution {args.resolution or 1:g}, {scene.scene.duration:g} s"
+        + (f", --set {' '.join(args.set)}" if args.set else ""))
+    with tempfile.TemporaryDirectory(prefix="kazakami-full-run-") as tmp:
+        out = Path(args.output) if args.output else Path(tmp) / scene.scene.name
+        try:
+            prepare_output(out)
+        except OutputFolderError as exc:
+            print(f"full_run: error: {exc}", file=sys.stderr)
+            return BAD_INPUT
+        report = measure(scene, out)
+    report["output"] = args.output
+    comparable = args.resolution in (None, 1.0) and args.duration is None and not args.set
+    report["paper"] = paper_comparison(report, args.scene, comparable)
+    report["code"] = harness.code_fingerprint(skip=())
+    print_report(report)
+    harness.print_footer(machine)
+    harness.write_json(args.json, {**report, "machine": machine, "args": vars(args)})
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
