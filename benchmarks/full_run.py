@@ -27,7 +27,7 @@ from pathlib import Path
 import harness
 from step_stages import StageTimer
 
-BAD_INPUT = 2  # as `kazakami run`
+BAD_INPUT, FAILURE = 2, 1  # as `kazakami run`
 
 
 def table1_row(name: str) -> tuple[dict, str] | None:
@@ -170,7 +170,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     from kazakami.cli import _load  # the scene exactly as `kazakami run` loads it
-    from kazakami.runner import OutputFolderError, prepare_output
+    from kazakami.runner import OutputFolderError, holds_run, prepare_output
     from kazakami.scene import SceneError
 
     try:
@@ -178,16 +178,22 @@ def main(argv=None) -> int:
     except SceneError as exc:
         print(f"full_run: error: {exc}", file=sys.stderr)
         return BAD_INPUT
-    machine = harness.print_header(
-        f"full run: {args.scene}, resolution {args.resolution or 1:g}, {scene.scene.duration:g} s"
-        + (f", --set {' '.join(args.set)}" if args.set else ""))
     with tempfile.TemporaryDirectory(prefix="kazakami-full-run-") as tmp:
         out = Path(args.output) if args.output else Path(tmp) / scene.scene.name
         try:
+            if holds_run(out):
+                raise OutputFolderError(f"-o {out} already holds a run: choose another folder, "
+                                        "or leave -o out for a temporary one")
             prepare_output(out)
         except OutputFolderError as exc:
             print(f"full_run: error: {exc}", file=sys.stderr)
             return BAD_INPUT
+        except OSError as exc:
+            print(f"full_run: error: cannot create {out}: {exc.strerror}", file=sys.stderr)
+            return FAILURE
+        machine = harness.print_header(
+            f"full run: {args.scene}, resolution {args.resolution or 1:g}, "
+            f"{scene.scene.duration:g} s" + (f", --set {' '.join(args.set)}" if args.set else ""))
         report = measure(scene, out)
     report["output"] = args.output
     comparable = args.resolution in (None, 1.0) and args.duration is None and not args.set

@@ -162,14 +162,12 @@ def summarise(m: dict) -> dict:
         "kazakami_particle_steps_per_s": median([s["n"] / s["wall_s"] for s in kz]),
         "kazakami_particles": median([s["n"] for s in kz]),
         "kazakami_flames": [min(s["n_flame"] for s in kz), max(s["n_flame"] for s in kz)],
-        "kazakami_other_cores": median([s["other_cores"] for s in kz
-                                      if s["other_cores"] is not None]),
+        "kazakami_other_cores": median([s["other_cores"] for s in kz]),
         "kazakami_cpu_per_wall": median([s["cpu_s"] / s["wall_s"] for s in kz]),
         "reference_s_per_step": median([s["wall_s"] for s in rf]),
         "reference_particle_steps_per_s": median([s["n"] / s["wall_s"] for s in rf]),
         "reference_particles": median([s["n"] for s in rf]),
-        "reference_other_cores": median([s["other_cores"] for s in rf
-                                       if s["other_cores"] is not None]),
+        "reference_other_cores": median([s["other_cores"] for s in rf]),
         "reference_cpu_per_wall": median([s["cpu_s"] / s["wall_s"] for s in rf]),
         "reference_stages_s": {k: median([s["stages_s"][k] for s in rf])
                                for k in rf[0]["stages_s"]},
@@ -177,7 +175,7 @@ def summarise(m: dict) -> dict:
         "reference_candidates_per_step": median([s["candidates"] for s in rf]),
         "kazakami_force_stages_s": median(m["kazakami_force_stages_s"]),
         "reference_force_stages_s": median([sum(s["stages_s"][k] for k in force_keys)
-                                          for s in rf]),
+                                            for s in rf]),
     }
     out["ratio"] = out["kazakami_particle_steps_per_s"] / out["reference_particle_steps_per_s"]
     out["force_stages_ratio"] = out["reference_force_stages_s"] / out["kazakami_force_stages_s"]

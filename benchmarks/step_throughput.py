@@ -373,7 +373,7 @@ def summarise_case(results: list[dict]) -> dict:
             [r["particle_arrays_bytes"] / r["n_max"] for r in results
              if r.get("particle_arrays_bytes")]),
         "pair_result_bytes_per_particle": median([r["pair_result_bytes"] / r["n_max"]
-                                                for r in results]),
+                                                  for r in results]),
         "not_instrumented": sorted({x for r in results for x in r["not_instrumented"]}),
         "code": sorted({f"{r['code']['git']}/{r['code']['src_sha1']}" for r in results
                         if r.get("code")}),

@@ -7,24 +7,22 @@ Every script in `benchmarks/` imports it as `import harness` (the script's folde
 inside its functions, so that a script can set NUMBA_* or OMP_* variables after importing it.
 """
 
-from .load import IDLE_OTHER_CORES, IdleWait, system_busy_s, wait_for_idle
-from .machine import code_fingerprint, machine_info, machine_line, threads_info
+from .load import IDLE_OTHER_CORES, wait_for_idle
+from .machine import code_fingerprint, machine_line, threads_info
 from .memory import MIB, peak_rss_bytes, reset_peak, rss_bytes
 from .report import print_footer, print_header, write_json
 from .runlog import log_figures
-from .timing import Sample, Timer, median, stopwatch, summary
+from .timing import Sample, Timer, median, stopwatch
 from .workers import add_worker_flags, run_worker, serve_worker
 
 __all__ = [
     "IDLE_OTHER_CORES",
     "MIB",
-    "IdleWait",
     "Sample",
     "Timer",
     "add_worker_flags",
     "code_fingerprint",
     "log_figures",
-    "machine_info",
     "machine_line",
     "median",
     "peak_rss_bytes",
@@ -35,8 +33,6 @@ __all__ = [
     "run_worker",
     "serve_worker",
     "stopwatch",
-    "summary",
-    "system_busy_s",
     "threads_info",
     "wait_for_idle",
     "write_json",

@@ -68,16 +68,13 @@ class Timer:
             yield s
         self.samples.append(s)
 
-    def seconds(self) -> list[float]:
-        return [s.wall_s for s in self.samples]
-
     def stats(self) -> dict:
         """Seconds and particle-steps/s (median, min, max) over all samples, the median load
         of the others, and the particle-steps/s of the uncontended samples alone."""
         idle = [s for s in self.samples if s.uncontended]
         rates = [s.particle_steps_per_s for s in self.samples]
         return {
-            "seconds": summary(self.seconds()),
+            "seconds": summary([s.wall_s for s in self.samples]),
             "particle_steps_per_s": summary(rates) if any(r is not None for r in rates) else None,
             "other_cores_median": median([s.other_cores for s in self.samples]),
             "uncontended": len(idle),
