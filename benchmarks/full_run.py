@@ -125,7 +125,8 @@ def print_report(r: dict) -> None:
           f"{v['p99']:.2f}, max {v['max']:.2f}")
     print(f"wall corrections      {log['wall_corrections']:8,} "
           f"({r['wall_corrections_per_million_particle_steps']:.2f} per million particle-steps)"
-          + (f"; wall impulse {log['wall_impulse']:.4g}" if "wall_impulse" in log else ""))
+          + ("; wall impulse (x, y, z) " + ", ".join(f"{v:.4g}" for v in log["wall_impulse_xyz"])
+             if "wall_impulse_xyz" in log else ""))
     faces = list(log["outflow"])
     print(f"{'per face':22}" + "".join(f"{f:>9}" for f in faces) + f"{'all':>10}")
     for what in ("outflow", "inflow"):

@@ -21,6 +21,7 @@ import argparse
 import math
 import time
 
+import harness
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -82,6 +83,8 @@ def main(argv=None) -> int:
     ap.add_argument("--samples", type=int, default=40, help="energy samples per run")
     args = ap.parse_args(argv)
 
+    machine = harness.print_header(f"step stability: {args.limit} = "
+                                   f"{', '.join(f'{v:g}' for v in args.values)}")
     scene = closed_box(args)
     sim = Simulation(scene)
     while sim.time < args.settle_time:
@@ -90,8 +93,9 @@ def main(argv=None) -> int:
     print(f"closed box {sim.box.round(2).tolist()}, {sim.particles.n:,} particles "
           f"({sim.counts()['n_flame']} flames), from t = {sim.time:.2f} s for {args.duration} s; "
           f"{args.limit} varied, the other limits off but the wall limit\n")
-    print(f"| {args.limit} | steps | mean dt (ms) | largest drift / E_kin(0) | v_max at end |")
-    print("|---|---|---|---|---|")
+    print(f"| {args.limit} | steps | mean dt (ms) | largest drift / E_kin(0) | v_max at end | "
+          "M particle-steps/s |")
+    print("|---|---|---|---|---|---|")
     off = {"dt_max": 1.0, "cfl": 1e9, "c_acc": 1e9, "c_stiff": 1e9}
     for value in args.values:
         limits = off | {args.limit: value}
@@ -104,8 +108,10 @@ def main(argv=None) -> int:
         every = args.duration / args.samples
         next_sample, drift, steps, t0 = run.time + every, 0.0, 0, time.perf_counter()
         blown = False
+        timer = harness.Timer()
         while run.time < t_end:
-            rec = run.step()
+            with timer.measure(particles=run.particles.n):
+                rec = run.step()
             steps += 1
             if not math.isfinite(rec.v_max) or rec.v_max > 1e3:
                 blown = True
@@ -115,8 +121,10 @@ def main(argv=None) -> int:
                 next_sample += every
         mean_dt = 1e3 * (run.time - (t_end - args.duration)) / max(steps, 1)
         verdict = "blew up" if blown else f"{drift / e_kin0:.3g}"
-        print(f"| {value:g} | {steps} | {mean_dt:.2f} | {verdict} | {rec.v_max:.2f} |  "
-              f"({time.perf_counter() - t0:.0f} s)", flush=True)
+        rate = timer.stats()["particle_steps_per_s"]["median"]
+        print(f"| {value:g} | {steps} | {mean_dt:.2f} | {verdict} | {rec.v_max:.2f} | "
+              f"{rate / 1e6:.2f} |  ({time.perf_counter() - t0:.0f} s)", flush=True)
+    harness.print_footer(machine)
     return 0
 
 

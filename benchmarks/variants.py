@@ -15,13 +15,13 @@ initial air mass). `kazakami sheet` of the variants makes the contact sheet.
 from __future__ import annotations
 
 import argparse
-import collections
 import json
 import subprocess
 import sys
 import time
 from pathlib import Path
 
+import harness
 import numpy as np
 from resolution_convergence import SIDES, log_stats
 
@@ -60,7 +60,8 @@ def emission_window(run: Path) -> float:
 
 
 def extra_stats(run: Path) -> dict:
-    log = read_log(run / "log.csv")
+    log = read_log(run / "log.csv")  # numeric columns only: the dt limits come from the harness
+    fig = harness.log_figures(run)
     t = np.asarray(log["time"], float)
     v = np.asarray(log["v_max"], float)
     dt = np.asarray(log["dt"], float)
@@ -69,11 +70,11 @@ def extra_stats(run: Path) -> dict:
     impulse_y = np.asarray(log.get("wall_impulse_y", np.zeros_like(t)), float)
     rest_force = impulse_y[0] / dt[0] if len(dt) else 0.0  # the floor's push at rest
     return {
-        "limits": dict(collections.Counter(log["dt_limit"])),
+        "limits": fig["dt_limits"],
         "v_during": float(np.median(during)) if len(during) else float("nan"),
         "v_after": float(np.median(after)) if len(after) else float("nan"),
         "floor_excess": float(np.sum(impulse_y - rest_force * dt)),
-        "mean_dt_ms": 1e3 * float(np.mean(dt)),
+        "mean_dt_ms": 1e3 * fig["dt_mean"],
     }
 
 
@@ -88,6 +89,8 @@ def main(argv=None) -> int:
     ap.add_argument("--measure-only", action="store_true")
     args = ap.parse_args(argv)
     variants = [parse_variant(v) for v in args.variants]
+    machine = harness.print_header(f"variants of {args.scene} at resolution {args.resolution:g}, "
+                                   f"{args.duration:g} s: {', '.join(n for n, _ in variants)}")
     if not args.measure_only:
         for name, sets in variants:
             run_variant(args.scene, args.out / name, sets, args.resolution, args.duration)
@@ -114,6 +117,7 @@ def main(argv=None) -> int:
         rows.append({"variant": rm.label, **s, **x, "front_p90": rm.final["front_p90"],
                      "backflow": rm.averages["backflow"], "air_drift": rm.averages["air_along"]})
     (args.out / "variants.json").write_text(json.dumps(rows, indent=1, default=float))
+    harness.print_footer(machine, children=True)  # the children: the `kazakami run`s
     return 0
 
 

@@ -39,6 +39,10 @@ def log_figures(run: Path) -> dict:
         "outflow": {f: int(np.sum(log[f"outflow_{f}"])) for f in FACE_NAMES},
         "inflow": {f: int(np.sum(log[f"inflow_{f}"])) for f in FACE_NAMES},
     }
-    if "wall_impulse" in log:  # logs written before the column existed lack it
+    # the momentum the wall-safety rule gave the gas: one column in logs of 40a2d73, one per
+    # axis since 6c257f6, none before
+    if "wall_impulse" in log:
         figures["wall_impulse"] = float(np.sum(log["wall_impulse"]))
+    if "wall_impulse_x" in log:
+        figures["wall_impulse_xyz"] = [float(np.sum(log[f"wall_impulse_{a}"])) for a in "xyz"]
     return figures
