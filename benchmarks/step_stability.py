@@ -2,12 +2,10 @@
 
 A closed box (six wall faces) holds a settled atmosphere and a small explosion that ignites
 `--flames` flames; viscosity, conduction, radiation and buoyancy are switched off, so that the
-model is conservative: total energy = kinetic + the repulsion's potential
-`c_int R (1 - d/R)^2 / 2` per interacting pair + the wall support's
-`c_int (r ln(r/d_b) - r + d_b)` per particle near a wall. Once the flames are made and have
+model is conservative (`kazakami.analysis.energy`). Once the flames are made and have
 heated (t = `--settle-time`), the state is copied and advanced for `--duration` seconds under
 each value of one limit's constant (`--limit c_stiff|cfl|c_acc`), the other limits switched
-off except the wall limit; the table gives, per value, the steps, the mean step, and the
+off; the table gives, per value, the steps, the mean step, and the
 largest drift `max |E(t) - E(0)|` over the run in units of the kinetic energy at its start.
 Semi-implicit Euler is symplectic: below its stability limit the energy error stays bounded
 and shrinks with the step, above it the error grows without bound (a blow-up).
@@ -22,39 +20,9 @@ import math
 import time
 
 import harness
-import numpy as np
-from scipy.spatial import cKDTree
 
 from kazakami import Simulation, load_scene
-from kazakami.particles import WALL
-
-
-def potential_energy(sim) -> float:
-    p, c_int = sim.particles, sim.scene.model.c_int
-    pos, r, kind = p.position, p.radius, p.kind
-    pairs = cKDTree(pos).query_pairs(2.0 * float(r.max()), output_type="ndarray")
-    i, j = pairs[:, 0], pairs[:, 1]
-    keep = (kind[i] != WALL) | (kind[j] != WALL)
-    i, j = i[keep], j[keep]
-    d = np.linalg.norm(pos[i] - pos[j], axis=1)
-    R = r[i] + r[j]
-    near = d < R
-    u = float(np.sum(c_int * R[near] / 2.0 * (1.0 - d[near] / R[near]) ** 2))
-    fluid = kind != WALL
-    for face in range(6):
-        axis = face // 2
-        d_b = pos[fluid, axis] if face % 2 == 0 else sim.box[axis] - pos[fluid, axis]
-        rf = r[fluid]
-        close = d_b < rf
-        g = np.maximum(d_b[close], 1e-3 * rf[close])
-        u += float(np.sum(c_int * (rf[close] * np.log(rf[close] / g) - rf[close] + g)))
-    return u
-
-
-def kinetic_energy(sim) -> float:
-    p = sim.particles
-    fluid = p.kind != WALL
-    return float(0.5 * np.sum(p.mass[fluid] * np.sum(p.velocity[fluid] ** 2, axis=1)))
+from kazakami.analysis.energy import kinetic_energy, mechanical_energy
 
 
 def closed_box(args) -> object:
@@ -92,7 +60,7 @@ def main(argv=None) -> int:
     arrays, meta = sim.checkpoint_state()
     print(f"closed box {sim.box.round(2).tolist()}, {sim.particles.n:,} particles "
           f"({sim.counts()['n_flame']} flames), from t = {sim.time:.2f} s for {args.duration} s; "
-          f"{args.limit} varied, the other limits off but the wall limit\n")
+          f"{args.limit} varied, the other limits off\n")
     print(f"| {args.limit} | steps | mean dt (ms) | largest drift / E_kin(0) | v_max at end | "
           "M particle-steps/s |")
     print("|---|---|---|---|---|---|")
@@ -102,8 +70,8 @@ def main(argv=None) -> int:
         s = scene.model_copy(update={"time": scene.time.model_copy(update=limits)})
         run = Simulation(s, _state={"arrays": {k: v.copy() for k, v in arrays.items()},
                                     "meta": meta})
-        e_kin0 = kinetic_energy(run)
-        e0 = e_kin0 + potential_energy(run)
+        e_kin0 = kinetic_energy(run.particles)
+        e0 = mechanical_energy(run)
         t_end = run.time + args.duration
         every = args.duration / args.samples
         next_sample, drift, steps, t0 = run.time + every, 0.0, 0, time.perf_counter()
@@ -117,7 +85,7 @@ def main(argv=None) -> int:
                 blown = True
                 break
             if run.time >= next_sample:
-                drift = max(drift, abs(kinetic_energy(run) + potential_energy(run) - e0))
+                drift = max(drift, abs(mechanical_energy(run) - e0))
                 next_sample += every
         mean_dt = 1e3 * (run.time - (t_end - args.duration)) / max(steps, 1)
         verdict = "blew up" if blown else f"{drift / e_kin0:.3g}"

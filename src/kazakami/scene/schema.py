@@ -127,9 +127,9 @@ class Time(_Table):
     """`[time]`: adaptive step limits (SPEC §3)."""
 
     dt_max: Positive = 1.0 / 60.0
-    cfl: Positive = 0.5  # dt <= cfl r_air / v_max
+    cfl: Positive = 1.0  # dt <= cfl r_air / v_max
     c_acc: Positive = 0.5  # dt <= c_acc sqrt(r_air / a_max)
-    c_stiff: Positive = 1.0  # dt <= c_stiff min sqrt(m / K)
+    c_stiff: Positive = 1.4  # dt <= c_stiff min sqrt(m / K)
 
 
 class Face(_Table):
