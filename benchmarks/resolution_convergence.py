@@ -9,7 +9,8 @@ the step log, and prints one markdown table per scene:
 - backflow (time average over t >= 0.5 s) and air drift (mean air velocity along d, averaged),
 - outflow per face (totals over the run, as a share of the initial air), inflow in all,
 - v_max (largest and median over steps), steps, wall time, wall corrections and the
-  momentum the wall-safety rule gave the gas (`wall_impulse`, per unit of the initial air mass),
+  floor's vertical impulse on the gas beyond its push at rest (per unit of the initial air mass;
+  in logs of 40a2d73, the momentum the wall-safety rule gave the gas),
 - and each figure's ratio to the reference's.
 
     python benchmarks/resolution_convergence.py -o /tmp/conv            # the table
@@ -31,6 +32,7 @@ import harness
 import numpy as np
 
 from kazakami.analysis import compare_runs
+from kazakami.analysis.runs import read_log
 
 SIDES = ("x-", "x+", "y+", "z-", "z+")  # the open faces of the paper's scenes
 
@@ -68,8 +70,14 @@ def log_stats(run: Path) -> dict:
         "inflow": sum(fig["inflow"].values()), "outflow": fig["outflow"], "air0": int(air0),
         "particle_steps": fig["particle_steps"],
     }
-    if "wall_impulse" in fig:
+    if "wall_impulse" in fig:  # logs of 40a2d73: the wall-safety rule's momentum
         stats["wall_impulse"] = fig["wall_impulse"]
+    log = read_log(run / "log.csv")
+    if "wall_impulse_y" in log and len(log["dt"]):
+        # the floor's push beyond what it carries at rest (the first step's rate: the
+        # atmosphere's weight on the floor, the open top's support), over the whole run
+        rest_rate = log["wall_impulse_y"][0] / log["dt"][0]
+        stats["wall_impulse"] = float(np.sum(log["wall_impulse_y"]) - rest_rate * np.sum(log["dt"]))
     with open(run / "scene.toml", "rb") as fh:
         stats["air_mass"] = float(tomllib.load(fh)["air"]["mass"])
     return stats

@@ -5,10 +5,11 @@ A closed box (six wall faces) holds a settled atmosphere and a small explosion t
 model is conservative (`kazakami.analysis.energy`). Once the flames are made and have
 heated (t = `--settle-time`), the state is copied and advanced for `--duration` seconds under
 each value of one limit's constant (`--limit c_stiff|cfl|c_acc`), the other limits switched
-off; the table gives, per value, the steps, the mean step, and the
-largest drift `max |E(t) - E(0)|` over the run in units of the kinetic energy at its start.
-Semi-implicit Euler is symplectic: below its stability limit the energy error stays bounded
-and shrinks with the step, above it the error grows without bound (a blow-up).
+off (`--keep-others`: at their defaults); the table gives, per value, the steps, the mean
+step, and the largest drift `max |E(t) - E(0)|` over the run in units of the kinetic energy
+at its start. Semi-implicit Euler is symplectic: below its stability limit the energy error
+stays bounded and shrinks with the step (not always in proportion), above it the error grows
+without bound (a blow-up).
 
     python benchmarks/step_stability.py --limit c_stiff --values 0.5 1 1.4 1.7 2 2.4 2.8
 """
@@ -49,6 +50,8 @@ def main(argv=None) -> int:
     ap.add_argument("--settle-time", type=float, default=0.3)
     ap.add_argument("--duration", type=float, default=1.0)
     ap.add_argument("--samples", type=int, default=40, help="energy samples per run")
+    ap.add_argument("--keep-others", action="store_true",
+                    help="keep the other limits at their defaults instead of switching them off")
     args = ap.parse_args(argv)
 
     machine = harness.print_header(f"step stability: {args.limit} = "
@@ -60,11 +63,12 @@ def main(argv=None) -> int:
     arrays, meta = sim.checkpoint_state()
     print(f"closed box {sim.box.round(2).tolist()}, {sim.particles.n:,} particles "
           f"({sim.counts()['n_flame']} flames), from t = {sim.time:.2f} s for {args.duration} s; "
-          f"{args.limit} varied, the other limits off\n")
+          f"{args.limit} varied, the other limits "
+          f"{'at their defaults' if args.keep_others else 'off'}\n")
     print(f"| {args.limit} | steps | mean dt (ms) | largest drift / E_kin(0) | v_max at end | "
           "M particle-steps/s |")
     print("|---|---|---|---|---|---|")
-    off = {"dt_max": 1.0, "cfl": 1e9, "c_acc": 1e9, "c_stiff": 1e9}
+    off = {} if args.keep_others else {"dt_max": 1.0, "cfl": 1e9, "c_acc": 1e9, "c_stiff": 1e9}
     for value in args.values:
         limits = off | {args.limit: value}
         s = scene.model_copy(update={"time": scene.time.model_copy(update=limits)})
