@@ -154,7 +154,7 @@ def test_a_killed_worker_loses_no_run(cluster, tmp_path):
     newest checkpoint, and every frame equals that of an uninterrupted run."""
     out = tmp_path / "sweep"
     cmd = [sys.executable, "-m", "kazakami.cli", "sweep", "demo", "-o", str(out),
-           "--scheduler", cluster.address, *TINY, "--duration", "1.5",
+           "--scheduler", cluster.address, *TINY, "--duration", "3",
            "--set", "output.checkpoint_every=3"]
     run = out / "runs" / "seed=1"
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,

@@ -80,14 +80,15 @@ def test_ignition_heats_each_flame_to_the_source_temperature_in_its_time():
                             settle="none"))
     first = None
     while sim.time < 0.2:
+        started = sim.time
         sim.step()
         p = sim.particles
         if first is None and np.any(p.kind == FLAME):
             first = int(p.id[p.kind == FLAME][0])
-            t_first = sim.time
+            t_made = started  # made at the start of this step, heated during it
         if first is not None:
             row = np.flatnonzero(p.id == first)
-            if len(row) and sim.time - t_first < 0.04:
+            if len(row) and sim.time - t_made < 0.045:
                 assert p.temperature[row[0]] < 1800.0  # still heating
     p = sim.particles
     flames = p.kind == FLAME

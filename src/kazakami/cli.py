@@ -498,7 +498,12 @@ def entry() -> None:
     traceback or another status (a second Ctrl-C often lands while Python shuts down)."""
     import signal
 
-    status = main()
+    from .interrupts import exit_status
+
+    try:
+        status = main()
+    except KeyboardInterrupt as stop:  # landed after main's own handlers were restored
+        status = exit_status(stop)
     for s in (signal.SIGINT, signal.SIGTERM):
         signal.signal(s, signal.SIG_IGN)
     sys.exit(status)

@@ -130,10 +130,12 @@ def test_an_io_error_is_one_line_naming_the_path(tmp_path, capsys):
 
 
 def test_experiment_whose_run_blows_up_fails_in_one_line(tmp_path):
+    # a stiff model under steps far past its limits: some runs blow up within a few steps
     code, err = kazakami("experiment", "fig8", "-o", tmp_path / "exp", "--resolution", "0.1",
-                         "--duration", "0.1", "--set", "model.c_int=1e9", "--set",
-                         "time.c_stiff=50", "--set", "air.settle=none", "--no-sheets", "-q")
-    # (c_stiff=50: the runs that do not blow up take few steps)
+                         "--duration", "0.2", "--set", "model.c_int=1e9",
+                         *[a for k in ("dt_max=1", "c_stiff=20", "cfl=20", "c_acc=20")
+                           for a in ("--set", f"time.{k}")],
+                         "--set", "air.settle=none", "--no-sheets", "-q")
     assert code == 1 and "Traceback" not in err
     last = err.strip().splitlines()[-1]
     assert last.startswith("kazakami: error: ") and "runs failed" in last
