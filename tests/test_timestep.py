@@ -20,10 +20,10 @@ FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
 CONSERVATIVE = {"c_vis": 0.0, "c_con": 0.0, "c_rad": 0.0, "c_buo": 0.0}
 
 
-def closed_box(side=3.3, explosion=None, face="wall", **time):
+def closed_box(side=3.3, explosion=None, **time):
     """A box with six wall faces, the lattice at rest (no settle), optionally one explosion."""
     return validate_scene({
-        "domain": {"size": [side] * 3}, "boundary": dict.fromkeys(FACES, face),
+        "domain": {"size": [side] * 3}, "boundary": dict.fromkeys(FACES, "wall"),
         "air": {"settle": "none"}, "model": CONSERVATIVE, "time": time,
         "scene": {"duration": 10.0, "fps": 10.0},
         "explosion": [explosion] if explosion else [],
