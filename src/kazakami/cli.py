@@ -417,7 +417,7 @@ def build_parser() -> argparse.ArgumentParser:
                             "(default 1)")
     sweep.add_argument("-o", "--output", metavar="OUT", help="sweep folder (default "
                        "sweeps/NAME)")
-    sweep.add_argument("--duration", type=float, metavar="T",
+    sweep.add_argument("--duration", type=_seconds, metavar="T",
                        help="simulated seconds of every run (overrides scene.duration)")
     sweep.add_argument("--reference", metavar="RUN",
                        help="a finished run folder to measure the discrepancy from (e.g. a "
