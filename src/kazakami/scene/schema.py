@@ -100,6 +100,8 @@ class Air(_Table):
     #                                    the melting §4 lattice (kazakami.settle.packing)
     settle_tolerance: Positive = 0.01  # stop FIRE below this largest acceleration
     perturbation: NonNegative = 1e-3  # seeded displacement before the settle, in spacings
+    jitter: NonNegative = 1e-6  # seeded displacement of the air at t = 0, in spacings: what
+    #                            makes two seeds of a run differ (the lattice start has no other)
 
     @field_validator("spacing_factor")
     @classmethod
