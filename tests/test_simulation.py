@@ -19,7 +19,7 @@ FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
 
 def _scene(size, faces, **tables):
     return validate_scene({"domain": {"size": size}, "boundary": faces,
-                           "air": {"settle": "none"}, **tables})
+                           "air": {"settle": "none", "jitter": 0.0}, **tables})
 
 
 def test_closed_box_keeps_every_fluid_particle_inside():
@@ -123,6 +123,31 @@ def test_same_seed_same_frames_other_seed_different(tmp_path):
                           "pending", "time", "step"}
     assert a[-1]["position"].dtype == np.float32 and a[-1]["kind"].dtype == np.uint8
     assert a[-1]["id"].dtype == np.int64 and float(a[-1]["time"]) == pytest.approx(0.2)
+
+
+def test_jitter_is_the_seed_s_only_effect_on_an_ignited_lattice(tmp_path):
+    """Ignition draws no random numbers and the lattice is the same for every seed: the
+    seeded `air.jitter` alone makes seeds differ, so that a noise floor can be measured."""
+    a = _frames(_run(tmp_path, "a"))
+    b = _frames(_run(tmp_path, "b", "--set", "scene.seed=2"))
+    a0 = _frames(_run(tmp_path, "a0", "--set", "air.jitter=0"))
+    b0 = _frames(_run(tmp_path, "b0", "--set", "air.jitter=0", "--set", "scene.seed=2"))
+    assert _same(a0, b0)
+    assert not _same(a, b)
+    ia, i0 = np.argsort(a[0]["id"]), np.argsort(a0[0]["id"])
+    moved = np.abs(a[0]["position"][ia] - a0[0]["position"][i0]).max()
+    assert 0 < moved < 1e-5  # jitter 1e-6 spacings; a spacing is 0.28
+
+
+def test_jittered_is_bounded_seeded_and_off_at_zero():
+    from kazakami.simulation import jittered
+
+    x = np.random.default_rng(0).uniform(0, 5, (1000, 3))
+    j1, j1b, j2 = jittered(x, 0.01, 1), jittered(x, 0.01, 1), jittered(x, 0.01, 2)
+    assert np.array_equal(j1, j1b) and not np.array_equal(j1, j2)
+    assert 0.009 < np.abs(j1 - x).max() <= 0.01
+    assert abs(float((j1 - x).mean())) < 1e-3  # no bias
+    assert jittered(x, 0.0, 1) is x
 
 
 def test_resume_gives_identical_frames(tmp_path):

@@ -24,7 +24,7 @@ def closed_box(side=3.3, explosion=None, **time):
     """A box with six wall faces, the lattice at rest (no settle), optionally one explosion."""
     return validate_scene({
         "domain": {"size": [side] * 3}, "boundary": dict.fromkeys(FACES, "wall"),
-        "air": {"settle": "none"}, "model": CONSERVATIVE, "time": time,
+        "air": {"settle": "none", "jitter": 0.0}, "model": CONSERVATIVE, "time": time,
         "scene": {"duration": 10.0, "fps": 10.0},
         "explosion": [explosion] if explosion else [],
     })

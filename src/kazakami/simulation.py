@@ -64,16 +64,15 @@ class SettleSummary:
 JITTER_STREAM = 0x717E4  # the jitter's own random stream of the scene's seed
 
 
-def jittered(position: np.ndarray, amplitude: float, seed: int, box) -> np.ndarray:
-    """`position` displaced by a seeded uniform vector in [-amplitude, amplitude]^3, kept in
-    the box. The starting air is otherwise the same for every seed (the lattice, or a settle
+def jittered(position: np.ndarray, amplitude: float, seed: int) -> np.ndarray:
+    """`position` displaced by a seeded uniform vector in [-amplitude, amplitude]^3. The
+    starting air is otherwise the same for every seed (the lattice, or a settle
     that converges to the same crystal), so without it seeds give the same run and the spread
     between seeds, the noise floor of a comparison, cannot be measured."""
     if amplitude == 0 or len(position) == 0:
         return position
     gen = np.random.default_rng(np.random.SeedSequence([int(seed), JITTER_STREAM]))
-    moved = position + gen.uniform(-amplitude, amplitude, position.shape)
-    return np.clip(moved, 0.0, np.asarray(box, np.float64))
+    return position + gen.uniform(-amplitude, amplitude, position.shape)
 
 
 def frame_count(scene: Scene) -> int:
@@ -125,8 +124,7 @@ class Simulation:
             self.settle = SettleSummary("fire", result.iterations, result.removed,
                                         result.max_acceleration, result.seconds, result.cached)
         a = self.scene.air
-        air_pos = jittered(air_pos, a.jitter * self.lattice.spacing, self.scene.scene.seed,
-                           self.box)
+        air_pos = jittered(air_pos, a.jitter * self.lattice.spacing, self.scene.scene.seed)
         p = Particles(capacity=int(1.2 * (len(air_pos) + len(wall_pos))) + 1024)
         p.add(wall_pos, temperature=a.temperature, mass=a.mass, radius=self.r_air, kind=WALL)
         p.add(air_pos, velocity=np.asarray(a.velocity), temperature=a.temperature, mass=a.mass,

@@ -135,7 +135,7 @@ def test_experiment_whose_run_blows_up_fails_in_one_line(tmp_path):
                          "--duration", "0.2", "--set", "model.c_int=1e9",
                          *[a for k in ("dt_max=1", "c_stiff=20", "cfl=20", "c_acc=20")
                            for a in ("--set", f"time.{k}")],
-                         "--set", "air.settle=none", "--no-sheets", "-q")
+                         "--set", "air.settle=none", "--set", "air.jitter=0", "--no-sheets", "-q")
     assert code == 1 and "Traceback" not in err
     last = err.strip().splitlines()[-1]
     assert last.startswith("kazakami: error: ") and "runs failed" in last
