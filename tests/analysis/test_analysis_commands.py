@@ -82,3 +82,21 @@ def test_missing_folder_unknown_reference_and_foreign_output(runs, tmp_path, cap
     assert main(["compare", str(runs["small"]), "-o", str(out)]) == 2
     assert f"report folder {out} is not empty" in capsys.readouterr().err
     assert [p.name for p in out.iterdir()] == ["data.csv"]
+
+
+def test_align_flag(runs, tmp_path, capsys):
+    out = tmp_path / "cmp"
+    args = ["compare", str(runs["wide"]), str(runs["small"]), "-o", str(out), "--no-sheets",
+            "--after", "0.1", "-q"]
+    assert main([*args, "--align", "explosion"]) == 0, capsys.readouterr().err
+    data = json.loads((out / "metrics.json").read_text())
+    assert data["settings"]["align"] == "explosion"
+    # both explosions at (2, 1, 2): nothing moves
+    assert data["settings"]["common_region_lower"] == [0.0, 0.0, 0.0]
+    assert [r["shift"] for r in data["runs"]] == [[0.0, 0.0, 0.0]] * 2
+    assert "`--align explosion`" in (out / "report.md").read_text()
+
+    assert main([*args]) == 0
+    assert json.loads((out / "metrics.json").read_text())["settings"]["align"] == "origin"
+    assert main([*args, "--align", "centre"]) == 2
+    assert "--align: invalid choice: 'centre'" in capsys.readouterr().err

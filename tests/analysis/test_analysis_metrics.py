@@ -74,6 +74,33 @@ def test_common_region_and_inside_clip_to_the_intersection():
     assert m.inside(p, upper).tolist() == [True, True, False, False, False, True]
 
 
+def test_common_box_is_the_intersection_of_the_moved_boxes():
+    sizes = [(4.0, 4.0, 4.0), (8.0, 6.0, 4.0), (5.0, 5.0, 5.0)]
+    # [0, 4]^3, [-2, 6] x [1, 7] x [1, 5], [0.5, 5.5] x [-1, 4] x [0, 5]
+    lower, upper = m.common_box(sizes, [(0, 0, 0), (-2, 1, 1), (0.5, -1, 0)])
+    assert np.array_equal(lower, [0.5, 1.0, 1.0])
+    assert np.array_equal(upper, [4.0, 4.0, 4.0])
+    lower, upper = m.common_box(sizes, np.zeros((3, 3)))
+    assert np.array_equal(lower, [0.0, 0.0, 0.0])
+    assert np.array_equal(upper, m.common_region(sizes))
+
+
+def test_region_and_voxel_grid_start_at_the_lower_corner():
+    lower, upper = np.array([1.0, 2.0, 0.0]), np.array([4.0, 4.0, 4.0])
+    p = np.array([[1, 2, 0], [0.9, 3, 1], [2, 1.9, 1], [4, 4, 4], [3, 3, 3]], float)
+    assert m.inside(p, upper, lower).tolist() == [True, False, False, True, True]
+    kind, pending = np.ones(5, np.uint8), np.zeros(5, bool)
+    flames, _ = m.groups(kind, pending, p, upper, lower)
+    assert flames.tolist() == [True, False, False, True, True]
+    # the grid moves with the region: moved points in the moved region fill the same voxels
+    position = np.array([[0.2, 0.5, 0.5], [0.9, 0.1, 0.1], [2.4, 0.5, 0.5], [2.5, 1.0, 1.0]])
+    temperature = np.array([300.0, 388.0, 1288.0, 298.0])
+    field = m.temperature_field(position, temperature, 288.0, [2.5, 1.0, 1.0], 1.0)
+    moved = m.temperature_field(position + lower, temperature, 288.0, lower + [2.5, 1.0, 1.0],
+                                1.0, lower)
+    assert moved.tolist() == field.tolist() == [12.0 + 100.0, 0.0, 1000.0 + 10.0]
+
+
 def test_groups_ignore_particles_outside_the_region_pending_and_walls():
     position = np.array([[1, 1, 1], [5, 1, 1], [1, 1, 1], [1, 1, 1], [1, 1, 1], [5, 1, 1]], float)
     kind = np.array([1, 1, 0, 0, 2, 0], np.uint8)

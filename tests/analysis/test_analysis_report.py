@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
+from analysis_helpers import translated_copy
 
 from kazakami.analysis import AnalysisError, compare_runs, write_report
 from kazakami.analysis.report import MARKER, PLOTS, sheet_frame_numbers
@@ -70,3 +72,19 @@ def test_sheet_frames(result):
         sheet_frame_numbers(result, "a:b")
     with pytest.raises(AnalysisError, match="selects none"):
         sheet_frame_numbers(result, "50,60")
+
+
+def test_the_region_line(result, runs, tmp_path):
+    text = write_report(result, tmp_path / "origin", sheets=False).read_text()
+    u = result.region
+    assert f"- common region: [0, {u[0]:.4g}] × [0, {u[1]:.4g}] × [0, {u[2]:.4g}];" in text
+    assert "--align" not in text
+
+    moved = translated_copy(runs["small"], tmp_path / "moved", (1.0, 0.0, 0.5))
+    aligned = compare_runs([moved, runs["wide"]], after=0.1, align="explosion")
+    text = write_report(aligned, tmp_path / "aligned", sheets=False).read_text()
+    lo, u = aligned.region_lower, aligned.region
+    assert np.allclose(lo, [1.0, 0.0, 0.5])
+    assert (f"- common region: [1, {u[0]:.4g}] × [0, {u[1]:.4g}] × [0.5, {u[2]:.4g}];"
+            in text)
+    assert "the coordinates of **moved**, the other runs moved by wide (1, 0, 0.5)" in text

@@ -17,6 +17,7 @@ def test_read_run_gives_scene_frames_log_and_summary(runs):
     assert run.label == "wide" and run.name == "demo"
     assert run.fps == 10.0 and run.air_temperature == 288.0
     assert [(e.count, e.velocity) for e in run.explosions] == [(100, (0.0, 1.0, 0.0))]
+    assert run.explosions[0].position == (2.0, 1.0, 2.0)
     assert [n for n, _ in run.frames] == [0, 1, 2, 3, 4]
     assert np.allclose(run.domain_size, summary["domain_size"])
     assert run.domain_size[0] > 7.5 and run.domain_size[1] < 4.5

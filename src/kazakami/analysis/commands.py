@@ -13,14 +13,17 @@ import sys
 from pathlib import Path
 
 BAD_INPUT = 2
+ALIGNS = ("origin", "explosion")  # compare.ALIGNS; not imported, so that --help stays fast
 
 DESCRIPTION = """\
 Compare finished runs of the same fps over the region all their domains share
-(the intersection of the boxes [0, L]): backflow of the flames against the
-explosion direction d, the flame front along d, the mean air velocity (drift),
-and the discrepancy of the voxelised flame temperature excess from a
-reference run (default: the largest domain). Writes REPORT_DIR/report.md with
-a table, plots and a contact sheet, plus metrics.json and metrics.csv.
+(the intersection of the boxes [0, L]; with --align explosion, of the boxes
+moved so that the runs' first explosions coincide): backflow of the flames
+against the explosion direction d, the flame front along d, the mean air
+velocity (drift), and the discrepancy of the voxelised flame temperature
+excess from a reference run (default: the largest domain). Writes
+REPORT_DIR/report.md with a table, plots and a contact sheet, plus
+metrics.json and metrics.csv.
 """
 
 EPILOG = """\
@@ -28,6 +31,7 @@ examples:
   kazakami compare runs/fig9a runs/fig9b runs/fig9c runs/fig9d -o compare/fig9
   kazakami compare runs/open runs/upwind --labels open,upwind --after 1 --no-sheets
   kazakami compare runs/a runs/b --reference runs/b --direction x+ --voxel 0.5
+  kazakami compare runs/small runs/far-boundary --align explosion
 """
 
 
@@ -62,7 +66,7 @@ def run_compare(args) -> int:
         result = compare_runs(args.runs, reference=args.reference, after=args.after,
                               voxel=args.voxel, direction=args.direction, labels=labels,
                               allow_unfinished=args.allow_unfinished,
-                              progress=not args.quiet)
+                              progress=not args.quiet, align=args.align)
         report = write_report(result, args.output, sheets=not args.no_sheets,
                               sheet_frames=args.sheet_frames, progress=not args.quiet)
     except AnalysisError as exc:
@@ -94,6 +98,12 @@ def register(subparsers) -> None:
     p.add_argument("--direction", metavar="D",
                    help="x+, x-, y+, y-, z+ or z-: the explosion direction d (default: the "
                         "sum of count x velocity of the explosions, +y when zero)")
+    p.add_argument("--align", choices=ALIGNS, default="origin",
+                   help="how the boxes are laid over each other: 'origin' (default) puts every "
+                        "box at [0, L]; 'explosion' moves each run so that its first "
+                        "[[explosion]] sits on the first listed run's, for a larger reference "
+                        "domain around the same source (positions, the common region and the "
+                        "flame front are then in the first run's coordinates)")
     p.add_argument("--labels", metavar="A,B,...", help="run names in the report (default: "
                    "folder names)")
     p.add_argument("--no-sheets", action="store_true", help="no contact sheet")

@@ -1,7 +1,10 @@
 """All metrics for a list of runs -> a :class:`Comparison` (and its JSON / CSV dumps).
 
 Every run is measured over the same region, the intersection of the runs' boxes, so that a
-larger domain is not credited with flames a smaller one could not hold. Each frame file is
+larger domain is not credited with flames a smaller one could not hold. The boxes all start at
+the origin (``align="origin"``), or each run is translated so that its first explosion sits on
+the first listed run's (``align="explosion"``: a far-boundary reference domain that extends on
+every side of the source); positions are then in the first run's coordinates. Each frame file is
 read once: the reference run goes first and keeps its voxel fields (sparse), every other
 run is compared with them frame by frame as it is read.
 """
@@ -25,6 +28,7 @@ from .runs import Run, read_fields, read_run
 
 FRAME_FIELDS = ("position", "velocity", "temperature", "kind", "pending", "time")
 FRONT_PERCENTILE = 90.0
+ALIGNS = ("origin", "explosion")  # how the runs' boxes are laid over each other
 
 
 # ----------------------------------------------------------------------------- one frame
@@ -47,15 +51,20 @@ class FrameMeasure:
 BYTES_PER_VOXEL = 32  # float64 fields of the reference and of a run, and their difference
 
 
-def measure_frame(frame: dict, upper, direction, ambient: float, voxel: float) -> FrameMeasure:
-    """Measure one frame (a dict with the ``FRAME_FIELDS``) in the region [0, ``upper``].
+def measure_frame(frame: dict, upper, direction, ambient: float, voxel: float, *,
+                  lower=0.0, shift=(0.0, 0.0, 0.0)) -> FrameMeasure:
+    """Measure one frame (a dict with the ``FRAME_FIELDS``) in the region [``lower``, ``upper``].
 
-    A flames-only frame measures the flames; its air metrics are nan (time averages skip them).
+    Positions are first translated by ``shift`` (the run's offset into the coordinates the
+    region is given in); the flame front is then p . d in those coordinates. A flames-only
+    frame measures the flames; its air metrics are nan (time averages skip them).
     """
     with_air = has_air(frame)
     kind, pending = frame["kind"], np.asarray(frame["pending"], bool)
     position, velocity = frame["position"], frame["velocity"]
-    flames, air = m.groups(kind, pending, position, upper)
+    if np.any(shift):  # no copy (and the same float32 values) when not aligned
+        position = position + np.asarray(shift, np.float64)
+    flames, air = m.groups(kind, pending, position, upper, lower)
     front_mean, front_p90 = m.flame_front(position[flames], direction, FRONT_PERCENTILE)
     counts = {
         "n_air": int(np.count_nonzero((kind == m.KIND_AIR) & ~pending)),
@@ -73,7 +82,7 @@ def measure_frame(frame: dict, upper, direction, ambient: float, voxel: float) -
         n_air=int(np.count_nonzero(air)) if with_air else float("nan"),
         counts=counts,
         field=m.temperature_field(position[flames], frame["temperature"][flames], ambient,
-                                  upper, voxel),
+                                  upper, voxel, lower),
         has_air=with_air,
     )
 
@@ -104,6 +113,7 @@ class RunMetrics:
     fps: float
     finished: bool
     domain_size: np.ndarray
+    shift: np.ndarray  # added to the run's positions: 0, or e_first - e_i with align explosion
     direction: np.ndarray
     counts: dict  # air_start, wall_start, flame_start, air_end, flame_end, wall_end, pending_end
     steps: int | None
@@ -124,9 +134,11 @@ class Comparison:
     after: float
     voxel: float
     direction: str | None  # the override, None when each run's explosions decide
-    region: np.ndarray  # far corner of the common region [0, U]
+    region: np.ndarray  # far corner U of the common region [lower, U]
     warnings: list[str] = field(default_factory=list)
     reference_rule: str = "largest domain volume"  # or "--reference"
+    align: str = "origin"  # or "explosion": see ALIGNS
+    region_lower: np.ndarray = field(default_factory=lambda: np.zeros(3))  # near corner
 
     @property
     def reference_run(self) -> RunMetrics:
@@ -145,7 +157,9 @@ class Comparison:
                 "after": self.after,
                 "voxel": self.voxel,
                 "direction": self.direction or "explosions",
+                "align": self.align,
                 "common_region": self.region,
+                "common_region_lower": self.region_lower,
                 "front_percentile": FRONT_PERCENTILE,
             },
             "warnings": self.warnings,
@@ -183,7 +197,7 @@ def _run_dict(r: RunMetrics) -> dict:
     return {
         "label": r.label, "path": str(r.path), "name": r.name, "fps": r.fps,
         "finished": r.finished, "reference": r.is_reference, "domain_size": r.domain_size,
-        "direction": r.direction, "counts": r.counts, "steps": r.steps,
+        "shift": r.shift, "direction": r.direction, "counts": r.counts, "steps": r.steps,
         "wall_time": r.wall_time, "seconds_per_step": r.seconds_per_step,
         "averages": r.averages, "final": r.final,
         "series": {name: getattr(s, name) for name in Series.__dataclass_fields__},
@@ -285,20 +299,38 @@ def _direction_of(run: Run, override) -> np.ndarray:
                                  [e.velocity for e in run.explosions])
 
 
+def _shifts(runs: list[Run], align: str) -> np.ndarray:
+    """(n, 3) translations of the runs: 0 for ``"origin"``; for ``"explosion"``
+    e_first - e_i, e_i the centre of run i's first ``[[explosion]]``."""
+    if align == "origin":
+        return np.zeros((len(runs), 3))
+    centres = []
+    for r in runs:
+        if not r.explosions or r.explosions[0].position is None:
+            raise AnalysisError(f"run {r.path} has no [[explosion]] with a position in its "
+                                "scene.toml: --align explosion has nothing to align it on")
+        centres.append(r.explosions[0].position)
+    centres = np.asarray(centres, np.float64)
+    return centres[0] - centres
+
+
 def _direction_label(direction) -> str | None:
     if direction is None or isinstance(direction, str):
         return direction
     return ",".join(f"{v:.4g}" for v in m.parse_direction(direction))
 
 
-def _measure_run(run: Run, upper, direction, voxel, reference_fields: dict | None, bar):
-    """Series of one run; with ``reference_fields`` None, this run is the reference and its
-    fields are returned (sparse: indices and values of the non-zero voxels)."""
+def _measure_run(run: Run, lower, upper, shift, direction, voxel, reference_fields: dict | None,
+                 bar):
+    """Series of one run over [``lower``, ``upper``], its positions translated by ``shift``;
+    with ``reference_fields`` None, this run is the reference and its fields are returned
+    (sparse: indices and values of the non-zero voxels)."""
     rows, own_fields = [], {}
     first_counts = last_counts = last_air_counts = None
     for number, path in run.frames:
         frame = read_fields(path, FRAME_FIELDS, optional=(FLAMES_ONLY,))
-        meas = measure_frame(frame, upper, direction, run.air_temperature, voxel)
+        meas = measure_frame(frame, upper, direction, run.air_temperature, voxel, lower=lower,
+                             shift=shift)
         if reference_fields is None:
             nonzero = np.flatnonzero(meas.field)
             own_fields[number] = (nonzero, meas.field[nonzero])
@@ -336,16 +368,17 @@ def _measure_run(run: Run, upper, direction, voxel, reference_fields: dict | Non
     return series, counts, own_fields
 
 
-def _metrics_of(run: Run, series: Series, counts: dict, direction, after: float) -> RunMetrics:
+def _metrics_of(run: Run, series: Series, counts: dict, shift, direction,
+                after: float) -> RunMetrics:
     def avg(values):
         return m.time_average(series.time, values, after)
 
     steps, wall = run.steps, run.wall_time
     return RunMetrics(
         label=run.label, path=run.path, name=run.name, fps=run.fps, finished=run.finished,
-        domain_size=run.domain_size, direction=direction, counts=counts, steps=steps,
-        wall_time=wall, seconds_per_step=wall / steps if steps and wall is not None else None,
-        series=series,
+        domain_size=run.domain_size, shift=shift, direction=direction, counts=counts,
+        steps=steps, wall_time=wall,
+        seconds_per_step=wall / steps if steps and wall is not None else None, series=series,
         averages={
             "backflow": avg(series.backflow), "front_mean": avg(series.front_mean),
             "front_p90": avg(series.front_p90), "air_along": avg(series.air_along),
@@ -361,8 +394,8 @@ def _metrics_of(run: Run, series: Series, counts: dict, direction, after: float)
 
 
 def compare_runs(runs, reference=None, after: float = 0.5, voxel: float = 1.0, direction=None,
-                 *, labels=None, allow_unfinished: bool = False,
-                 progress: bool = False) -> Comparison:
+                 *, labels=None, allow_unfinished: bool = False, progress: bool = False,
+                 align: str = "origin") -> Comparison:
     """Compute every metric for the run folders ``runs``.
 
     Parameters
@@ -376,6 +409,9 @@ def compare_runs(runs, reference=None, after: float = 0.5, voxel: float = 1.0, d
     labels : names of the runs in the report (default their folder names).
     allow_unfinished : accept runs without summary.json or that were interrupted.
     progress : show a progress bar over frames (only on a terminal).
+    align : ``"origin"``: every box is [0, L_i]. ``"explosion"``: run i is translated by
+        e_first - e_i (centres of the first explosions, e_first the first listed run's), so
+        positions, the common region and the flame front are in the first run's coordinates.
 
     Raises
     ------
@@ -389,6 +425,8 @@ def compare_runs(runs, reference=None, after: float = 0.5, voxel: float = 1.0, d
         raise AnalysisError(f"--voxel must be a positive length, got {voxel}")
     if not math.isfinite(after):
         raise AnalysisError(f"--after must be a number of seconds, got {after}")
+    if align not in ALIGNS:
+        raise AnalysisError(f"--align must be one of {', '.join(ALIGNS)}, got {align!r}")
     if direction is not None:
         try:
             m.parse_direction(direction)
@@ -398,8 +436,13 @@ def compare_runs(runs, reference=None, after: float = 0.5, voxel: float = 1.0, d
     loaded = [read_run(p, label, allow_unfinished) for p, label in zip(paths, names)]
     _check_fps(loaded)
     ref = _reference_index(reference, loaded)
-    region = m.common_region([r.domain_size for r in loaded])
-    voxels = math.prod(max(1.0, float(u) / voxel) for u in region)  # floats: inf, no warning
+    shifts = _shifts(loaded, align)
+    lower, region = m.common_box([r.domain_size for r in loaded], shifts)
+    if np.any(lower >= region):
+        raise AnalysisError(f"--align {align}: the runs' boxes share no region (near corner "
+                            f"{lower.tolist()}, far corner {region.tolist()})")
+    extent = region - lower
+    voxels = math.prod(max(1.0, float(u) / voxel) for u in extent)  # floats: inf, no warning
     check_memory(voxels * BYTES_PER_VOXEL,
                  f"--voxel {voxel:g}: a discrepancy grid of {voxels:.3g} voxels", override=None)
     directions = [_direction_of(r, direction) for r in loaded]
@@ -417,8 +460,8 @@ def compare_runs(runs, reference=None, after: float = 0.5, voxel: float = 1.0, d
     with progress_bar(total=total, unit="frame", desc="compare",
                       disable=None if progress else True) as bar:
         for i in order:
-            series, counts, own = _measure_run(loaded[i], region, directions[i], voxel,
-                                               reference_fields, bar)
+            series, counts, own = _measure_run(loaded[i], lower, region, shifts[i],
+                                               directions[i], voxel, reference_fields, bar)
             if reference_fields is None:
                 reference_fields = own
             measured[i] = (series, counts)
@@ -426,7 +469,7 @@ def compare_runs(runs, reference=None, after: float = 0.5, voxel: float = 1.0, d
     results = []
     for i, run in enumerate(loaded):
         series, counts = measured[i]
-        rm = _metrics_of(run, series, counts, directions[i], after)
+        rm = _metrics_of(run, series, counts, shifts[i], directions[i], after)
         rm.is_reference = i == ref
         results.append(rm)
         if not np.any(series.time >= after - 1e-9):
@@ -439,4 +482,5 @@ def compare_runs(runs, reference=None, after: float = 0.5, voxel: float = 1.0, d
                       direction=_direction_label(direction),
                       region=region, warnings=warnings,
                       reference_rule=("largest domain volume" if reference is None
-                                      else "--reference"))
+                                      else "--reference"),
+                      align=align, region_lower=lower)

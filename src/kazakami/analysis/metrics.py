@@ -1,7 +1,8 @@
 """The comparison metrics as small pure numpy functions of particle arrays.
 
 Conventions: ``position`` and ``velocity`` are (N, 3), ``direction`` d is a unit 3-vector,
-``upper`` is the far corner U of the region [0, U] (all domains start at the origin).
+the region is the box [``lower``, ``upper``]; ``lower`` is 0 unless the runs are aligned on
+their explosions (each run translated into the first one's coordinates, ``common_box``).
 An empty selection gives nan (not 0), so that time averages skip frames without flames.
 """
 
@@ -47,19 +48,30 @@ def common_region(sizes) -> np.ndarray:
     return np.min(np.asarray(sizes, np.float64).reshape(-1, 3), axis=0)
 
 
-def inside(position, upper) -> np.ndarray:
-    """Mask of the rows with 0 <= p_k <= U_k on every axis k."""
+def common_box(sizes, shifts) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) of the intersection of the translated boxes [s_i, s_i + L_i].
+
+    With every shift 0 this is ([0, 0, 0], ``common_region(sizes)``). The region is empty
+    on an axis where lower >= upper.
+    """
+    sizes = np.asarray(sizes, np.float64).reshape(-1, 3)
+    shifts = np.asarray(shifts, np.float64).reshape(-1, 3)
+    return np.max(shifts, axis=0), common_region(shifts + sizes)
+
+
+def inside(position, upper, lower=0.0) -> np.ndarray:
+    """Mask of the rows with L_k <= p_k <= U_k on every axis k (L = ``lower``)."""
     p = np.asarray(position)
-    return np.all((p >= 0) & (p <= np.asarray(upper)), axis=1)
+    return np.all((p >= np.asarray(lower)) & (p <= np.asarray(upper)), axis=1)
 
 
-def groups(kind, pending, position, upper) -> tuple[np.ndarray, np.ndarray]:
-    """Masks (flames, air) of the particles in the region [0, U].
+def groups(kind, pending, position, upper, lower=0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Masks (flames, air) of the particles in the region [``lower``, U].
 
     Air is kind 0 and not pending: pending inflow particles wait outside the flow and would
     bias the mean air velocity. Walls (kind 2) are in neither group.
     """
-    in_region = inside(position, upper)
+    in_region = inside(position, upper, lower)
     flames = (kind == KIND_FLAME) & in_region
     air = (kind == KIND_AIR) & ~np.asarray(pending, bool) & in_region
     return flames, air
@@ -94,23 +106,27 @@ def mean_velocity(velocity) -> np.ndarray:
 
 
 def voxel_shape(upper, voxel: float) -> tuple[int, int, int]:
-    """Voxels per axis, n_k = ceil(U_k / h): the last partial voxel counts."""
+    """Voxels per axis of a region of sides U, n_k = ceil(U_k / h): the last partial voxel
+    counts."""
     if not voxel > 0:
         raise ValueError(f"voxel side must be positive, got {voxel}")
     n = np.ceil(np.asarray(upper, np.float64) / voxel - 1e-9).astype(int)
     return tuple(int(v) for v in np.maximum(n, 1))
 
 
-def temperature_field(position, temperature, ambient: float, upper, voxel: float) -> np.ndarray:
+def temperature_field(position, temperature, ambient: float, upper, voxel: float,
+                      lower=0.0) -> np.ndarray:
     """F(v) = sum over particles in voxel v of (T - T_a), flattened over ``voxel_shape``.
 
-    Voxel v = floor(p / h) per axis; a particle exactly on the far face U goes into the last
-    voxel. Particles outside [0, U] are left out.
+    The grid starts at ``lower``: voxel v = floor((p - lower) / h) per axis; a particle exactly
+    on the far face U goes into the last voxel. Particles outside [lower, U] are left out.
     """
-    shape = voxel_shape(upper, voxel)
+    lower = np.asarray(lower, np.float64)
+    shape = voxel_shape(np.asarray(upper, np.float64) - lower, voxel)
     p = np.asarray(position, np.float64).reshape(-1, 3)
-    keep = inside(p, upper)
-    cells = np.minimum(np.floor(p[keep] / voxel).astype(np.int64), np.array(shape) - 1)
+    keep = inside(p, upper, lower)
+    cells = np.floor((p[keep] - lower) / voxel).astype(np.int64)
+    cells = np.minimum(cells, np.array(shape) - 1)
     flat = np.ravel_multi_index(cells.T, shape)
     excess = np.asarray(temperature, np.float64)[keep] - ambient
     return np.bincount(flat, weights=excess, minlength=int(np.prod(shape)))

@@ -158,10 +158,27 @@ TABLE = (
 )
 
 
+def _region(result: Comparison) -> str:
+    """[a, b] × [c, d] × [e, f]; the near corner is printed only when it is not the origin."""
+    lower, upper = result.region_lower, result.region
+    if not np.any(lower != 0):
+        return " × ".join(f"[0, {b:.4g}]" for b in upper)
+    return " × ".join(f"[{a:.4g}, {b:.4g}]" for a, b in zip(lower, upper))
+
+
+def _alignment(result: Comparison) -> list[str]:
+    """The settings line of ``--align explosion`` (none for the default, origin)."""
+    if result.align == "origin":
+        return []
+    first = result.runs[0]
+    shifts = ", ".join(f"{r.label} {_vector(r.shift)}" for r in result.runs[1:]) or "none"
+    return [f"- boxes aligned on the first explosions (`--align {result.align}`): positions in "
+            f"the coordinates of **{first.label}**, the other runs moved by {shifts}"]
+
+
 def render_markdown(result: Comparison, sheet: Path | None, sheet_frames: list[int],
                     notes: list[str]) -> str:
     ref = result.reference_run
-    u = result.region
     directions = {tuple(np.round(r.direction, 6)) for r in result.runs}
     if result.direction is not None:
         direction = f"{result.direction} (--direction) = {_vector(ref.direction)}"
@@ -181,7 +198,8 @@ def render_markdown(result: Comparison, sheet: Path | None, sheet_frames: list[i
         f"- time averages over frames with t ≥ {result.after:g} s (`--after`)",
         f"- discrepancy voxels: cubes of side {result.voxel:g} (`--voxel`)",
         f"- direction d: {direction}",
-        (f"- common region: [0, {u[0]:.4g}] × [0, {u[1]:.4g}] × [0, {u[2]:.4g}]; "
+        *_alignment(result),
+        (f"- common region: {_region(result)}; "
          "only particles inside it count in the metrics (counts and cost are whole runs)"),
         "",
         "## Summary",

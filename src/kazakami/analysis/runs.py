@@ -30,10 +30,12 @@ DEFAULT_AIR_TEMPERATURE = Air().temperature
 
 @dataclass
 class Explosion:
-    """What the direction of an explosion needs from an ``[[explosion]]`` table."""
+    """What the direction of an explosion, and aligning runs on it, need from an
+    ``[[explosion]]`` table."""
 
     count: int
     velocity: tuple[float, float, float]
+    position: tuple[float, float, float] | None = None  # centre; None when the table lacks it
 
 
 @dataclass
@@ -121,14 +123,21 @@ def _read_scene(run_dir: Path) -> dict:
         raise AnalysisError(f"cannot parse {scene_file}: {exc}") from exc
 
 
+def _vec3(value) -> tuple[float, float, float]:
+    """Three floats, or ValueError / TypeError."""
+    out = tuple(float(v) for v in value)
+    if len(out) != 3:
+        raise ValueError
+    return out
+
+
 def _explosions(doc: dict, run_dir: Path) -> list[Explosion]:
     out = []
     for i, table in enumerate(doc.get("explosion", [])):
         try:
-            velocity = tuple(float(v) for v in table.get("velocity", (0.0, 0.0, 0.0)))
-            if len(velocity) != 3:
-                raise ValueError
-            out.append(Explosion(int(table.get("count", 0)), velocity))
+            velocity = _vec3(table.get("velocity", (0.0, 0.0, 0.0)))
+            position = _vec3(table["position"]) if "position" in table else None
+            out.append(Explosion(int(table.get("count", 0)), velocity, position))
         except (TypeError, ValueError):
             raise AnalysisError(f"bad [[explosion]] {i} in {run_dir / 'scene.toml'}") from None
     return out
