@@ -35,8 +35,9 @@ def test_a_moved_run_aligned_on_its_explosion_measures_the_same(pair):
     for name in SAME_SERIES:
         assert np.array_equal(getattr(b.series, name), getattr(a.series, name),
                               equal_nan=True), name
-    assert b.series.n_flame[-1] == a.series.n_flame[-1] > 50
+    assert b.final["n_flame"] == a.final["n_flame"] > 50
     rows = result.summary_rows()
+    assert rows[0]["flames_final"] == rows[1]["flames_final"] == a.final["n_flame"]
     assert rows[1]["backflow_avg"] == rows[0]["backflow_avg"]
     assert rows[1]["front_p90_final"] == rows[0]["front_p90_final"]
 
@@ -48,7 +49,9 @@ def test_at_the_origin_the_moved_run_differs(pair):
     assert result.align == "origin" and np.array_equal(b.shift, [0.0, 0.0, 0.0])
     assert b.averages["discrepancy"] > 0.3
     # flames past x = L leave the region; those left are higher by MOVE . d = 1
-    assert b.series.n_flame[-1] < a.series.n_flame[-1]
+    assert b.final["n_flame"] < a.final["n_flame"]
+    assert b.counts["flame_end"] == a.counts["flame_end"]  # the whole box still holds them
+    assert result.summary_rows()[1]["flames_final"] == b.final["n_flame"]
     assert b.averages["front_mean"] > a.averages["front_mean"] + 0.5
 
 
@@ -67,7 +70,7 @@ def test_listed_first_the_moved_run_gives_the_coordinates(pair):
     alone = compare_runs([run], after=0.1).runs[0]
     assert a.averages["front_mean"] == pytest.approx(alone.averages["front_mean"] + 1.0)
     assert a.final["front_p90"] == pytest.approx(alone.final["front_p90"] + 1.0)
-    assert a.series.n_flame[-1] == b.series.n_flame[-1]
+    assert a.final["n_flame"] == b.final["n_flame"]
 
 
 def test_the_common_region_is_the_intersection_of_the_moved_boxes(runs, tmp_path):

@@ -95,6 +95,10 @@ def test_align_flag(runs, tmp_path, capsys):
     assert data["settings"]["common_region_lower"] == [0.0, 0.0, 0.0]
     assert [r["shift"] for r in data["runs"]] == [[0.0, 0.0, 0.0]] * 2
     assert "`--align explosion`" in (out / "report.md").read_text()
+    with open(out / "metrics.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [int(r["flames_final"]) for r in rows] == [r["final"]["n_flame"]
+                                                      for r in data["runs"]]
 
     assert main([*args]) == 0
     assert json.loads((out / "metrics.json").read_text())["settings"]["align"] == "origin"

@@ -74,11 +74,14 @@ def test_sheet_frames(result):
         sheet_frame_numbers(result, "50,60")
 
 
-def test_the_region_line(result, runs, tmp_path):
+def test_the_region_line_and_flames_final(result, runs, tmp_path):
     text = write_report(result, tmp_path / "origin", sheets=False).read_text()
     u = result.region
     assert f"- common region: [0, {u[0]:.4g}] × [0, {u[1]:.4g}] × [0, {u[2]:.4g}];" in text
     assert "--align" not in text
+    assert "| flames final (region) |" in text
+    row = next(line for line in text.splitlines() if line.startswith("| open"))
+    assert f"| {result.runs[0].final['n_flame']:,} |" in row
 
     moved = translated_copy(runs["small"], tmp_path / "moved", (1.0, 0.0, 0.5))
     aligned = compare_runs([moved, runs["wide"]], after=0.1, align="explosion")

@@ -20,10 +20,10 @@ Compare finished runs of the same fps over the region all their domains share
 (the intersection of the boxes [0, L]; with --align explosion, of the boxes
 moved so that the runs' first explosions coincide): backflow of the flames
 against the explosion direction d, the flame front along d, the mean air
-velocity (drift), and the discrepancy of the voxelised flame temperature
-excess from a reference run (default: the largest domain). Writes
-REPORT_DIR/report.md with a table, plots and a contact sheet, plus
-metrics.json and metrics.csv.
+velocity (drift), the flames left in the region, and the discrepancy of the
+voxelised flame temperature excess from a reference run (default: the largest
+domain). Writes REPORT_DIR/report.md with a table, plots and a contact sheet,
+plus metrics.json and metrics.csv.
 """
 
 EPILOG = """\

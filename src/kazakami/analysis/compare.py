@@ -121,7 +121,7 @@ class RunMetrics:
     seconds_per_step: float | None
     series: Series
     averages: dict  # time averages over t >= after
-    final: dict  # values at the run's last frame
+    final: dict  # values at the run's last frame (n_flame: flames left in the region)
     is_reference: bool = False
 
 
@@ -171,7 +171,7 @@ SUMMARY_COLUMNS = (
     "label", "path", "reference", "domain_x", "domain_y", "domain_z", "air_start",
     "wall_start", "flame_end", "air_end", "steps", "wall_time", "seconds_per_step",
     "backflow_avg", "front_mean_avg", "front_p90_avg", "front_mean_final", "front_p90_final",
-    "air_along_avg", "air_speed_avg", "discrepancy_avg", "direction",
+    "flames_final", "air_along_avg", "air_speed_avg", "discrepancy_avg", "direction",
 )
 
 
@@ -186,8 +186,9 @@ def _summary_row(r: RunMetrics) -> dict:
         "steps": r.steps, "wall_time": r.wall_time, "seconds_per_step": r.seconds_per_step,
         "backflow_avg": a["backflow"], "front_mean_avg": a["front_mean"],
         "front_p90_avg": a["front_p90"], "front_mean_final": f["front_mean"],
-        "front_p90_final": f["front_p90"], "air_along_avg": a["air_along"],
-        "air_speed_avg": a["air_speed"], "discrepancy_avg": a["discrepancy"],
+        "front_p90_final": f["front_p90"], "flames_final": f["n_flame"],
+        "air_along_avg": a["air_along"], "air_speed_avg": a["air_speed"],
+        "discrepancy_avg": a["discrepancy"],
         "direction": " ".join(f"{v:.3g}" for v in r.direction),
     }
 
@@ -389,6 +390,7 @@ def _metrics_of(run: Run, series: Series, counts: dict, shift, direction,
             "front_mean": float(series.front_mean[-1]), "front_p90": float(series.front_p90[-1]),
             "air_along": float(series.air_along[-1]), "air_speed": float(series.air_speed[-1]),
             "discrepancy": float(series.discrepancy[-1]),
+            "n_flame": int(series.n_flame[-1]),
         },
     )
 

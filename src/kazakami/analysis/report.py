@@ -144,6 +144,7 @@ TABLE = (
     ("air start", lambda r: f"{r.counts['air_start']:,}"),
     ("wall start", lambda r: f"{r.counts['wall_start']:,}"),
     ("flames end", lambda r: f"{r.counts['flame_end']:,}"),
+    ("flames final (region)", lambda r: f"{r.final['n_flame']:,}"),
     ("steps", lambda r: _num(r.steps, ",")),
     ("wall time (s)", lambda r: _num(r.wall_time, ".1f")),
     ("s/step", lambda r: _num(r.seconds_per_step, ".3g")),
@@ -212,9 +213,10 @@ def render_markdown(result: Comparison, sheet: Path | None, sheet_frames: list[i
         "",
         ("Backflow: share of flames with v·d < 0 (a stalled cloud scores ~0.5 from noise "
          "alone, so read it with the flame front). Front: flame positions along d, mean and "
-         "90th percentile. Air u: mean velocity of the (non-pending) air; a drifting "
-         "atmosphere is an artefact. Discrepancy: Σ|F − F_ref| / (Σ|F| + Σ|F_ref|) of the "
-         "voxelised flame temperature excess, 0 identical, 1 disjoint."),
+         "90th percentile. Flames final: flames inside the common region at the last frame "
+         "(flames end counts the whole box). Air u: mean velocity of the (non-pending) air; "
+         "a drifting atmosphere is an artefact. Discrepancy: Σ|F − F_ref| / (Σ|F| + Σ|F_ref|) "
+         "of the voxelised flame temperature excess, 0 identical, 1 disjoint."),
         "",
     ]
     if result.warnings or notes:
