@@ -27,9 +27,15 @@ from .lattice import lattice_for
 from .neighbors import bin_particles
 from .particles import AIR, WALL, Particles
 from .physics.pair_pass import PairResult, pair_pass
-from .physics.particle_pass import add_ignition_heating, add_particle_terms, update_radii
+from .physics.particle_pass import (
+    add_face_impedance,
+    add_ignition_heating,
+    add_particle_terms,
+    update_radii,
+)
 from .physics.terms import WEIGHTS
 from .scene.schema import Scene
+from .stability import sound_speed
 from .timestep import clip_to_frame, integrate, step_limits
 
 SMALL_RADIUS_FACTOR = 1.1  # particles up to 1.1 r_air share the fine grid
@@ -98,6 +104,14 @@ class Simulation:
         self.open_face = np.array(open_faces(scene), np.bool_)  # the open-face support's
         self.wall_face = ~self.open_face  # the wall support's (taken in `integrate`)
         self.rules = build_rules(scene, self.lattice)
+        self.impedance_face = np.zeros(6, np.bool_)  # faces where the outside air resists
+        impedance = 0.0
+        for rule in self.rules:
+            if rule.impedance > 0:
+                self.impedance_face[rule.faces] = True
+                impedance = max(impedance, rule.impedance)
+        self.impedance_speed = impedance * sound_speed(
+            self.lattice.spacing, scene.model.c_int, self.r_air, scene.air.mass)
         self.sources = [FlameSource(e) for e in scene.explosion]
         self.pair = PairResult(0)
         self.settle = SettleSummary()
@@ -132,9 +146,9 @@ class Simulation:
         return p
 
     def _initial_density(self) -> float | None:
-        """Median number density of the air at t = 0, the smoothed upwind rule's `rho_0`
+        """Median number density of the air at t = 0, the smoothed and farfield rules' `rho_0`
         (None when no rule needs it)."""
-        needs = any(r.name == "upwind" and r.cfg.variant == "smoothed" for r in self.rules)
+        needs = any(r.name == "upwind" and r.cfg.variant != "paper" for r in self.rules)
         p = self.particles
         if not needs or p.count(AIR) == 0:
             return None
@@ -195,6 +209,10 @@ class Simulation:
         acc, tdot = self.pair.acc[: p.n], self.pair.tdot[: p.n]
         add_particle_terms(p.temperature, p.kind, p.pending, p.n, acc, tdot, m.c_buo,
                            m.gravity, self.T_a, m.c_rad, self.T_max)
+        if self.impedance_face.any():
+            add_face_impedance(p.position, p.velocity, p.kind, p.pending, p.n, self.box,
+                               self.impedance_face, np.asarray(self.scene.air.velocity, np.float64),
+                               self.lattice.spacing, self.impedance_speed, acc)
         return acc, tdot
 
     def _apply_boundaries(self, dt: float) -> StepEvents:

@@ -104,13 +104,14 @@ class StepContext:
         if face is not None and count_outflow:
             self.events.outflow[face] += len(rows)
 
-    def add_inflow(self, face: int, position, velocity, temperature=None) -> slice:
-        """Append pending inflow air particles entering through `face` (§4.4)."""
+    def add_inflow(self, face: int, position, velocity, temperature=None, kind=AIR) -> slice:
+        """Append pending inflow particles (air unless `kind` says otherwise) entering through
+        `face` (§4.4)."""
         position = np.asarray(position, np.float64).reshape(-1, 3)
         m = len(position)
         T = self.T_a if temperature is None else temperature
         rows = self.particles.add(position, velocity=velocity, temperature=T, mass=self.air_mass,
-                                  radius=self.r_air, kind=AIR, pending=True, inflow_face=face)
+                                  radius=self.r_air, kind=kind, pending=True, inflow_face=face)
         if self.particles.n > len(self.doomed):
             grown = np.zeros(self.particles.n, bool)
             grown[: len(self.doomed)] = self.doomed
@@ -132,6 +133,7 @@ class BoundaryRule:
     name = "rule"
     order = 0
     reach_factor = 2.0  # the rule looks at particles within this many radii of its faces
+    impedance = 0.0  # the outside air's resistance on its faces, in units of rho c
 
     def __init__(self, faces: list[int], scene, lattice):
         self.faces = list(faces)

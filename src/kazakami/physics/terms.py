@@ -126,6 +126,23 @@ def wall_support_step(d_b, r, k):
 
 
 @njit(inline="always", cache=True)
+def face_impedance(u_n, d_b, spacing, c_sound):
+    """The outside air's push at an open face (kazakami's "farfield" upwind variant), along the
+    inward normal: `-(2 c / s) (1 - d_b / s) u_n` for `d_b < s`, 0 beyond, with `u_n` the
+    inward normal velocity relative to the far-field wind.
+
+    The gas beyond a face is not there, so an open face holds only a fixed pressure and a flow
+    through it meets no resistance. Real air outside would answer with its acoustic pressure
+    `p = rho c u` (the plane-wave impedance: what a non-reflecting boundary imposes). Spread
+    over the first layer of particles (area `s^2`, mass `rho s^3`, the ramp integrates to one
+    layer) it is this acceleration: gas pushed out or drawn in at `u_n` feels the inertia of
+    the air it would move."""
+    if d_b >= spacing:
+        return 0.0
+    return -2.0 * c_sound / spacing * (1.0 - max(d_b, 0.0) / spacing) * u_n
+
+
+@njit(inline="always", cache=True)
 def buoyancy(temperature, c_buo, gravity, T_a):
     """Buoyant acceleration (eq. 10), along +y: `c_buo g (T - T_a) / T_a` (force / m)."""
     return c_buo * gravity * (temperature - T_a) / T_a

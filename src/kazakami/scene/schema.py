@@ -188,7 +188,7 @@ SMOOTHED_CAP = 1.1  # a safety net: the rule itself held 1.03-1.07 (docs/upwind.
 class Upwind(_Table):
     """`[boundary.upwind]`: the upwind inflow rule (§5)."""
 
-    variant: Literal["smoothed", "paper"] = "smoothed"
+    variant: Literal["smoothed", "paper", "farfield"] = "smoothed"
     c_near: Positive = 3.0  # candidates within c_near r of the face
     c_dens: Positive = 1.2  # ... with number density below c_dens rho_0
     v_min: NonNegative = 1.0  # ... moving inward faster than v_min
@@ -196,6 +196,15 @@ class Upwind(_Table):
     exclusion: Annotated[float, Field(gt=0, le=2)] | None = None
     # count ceiling in units of N_air_init; default 1 for "paper", 1.1 for "smoothed"
     cap: Annotated[float, Field(ge=1, le=1.5)] | None = None
+    # the outside air's resistance at the face in units of its acoustic impedance rho c;
+    # default 1 for "farfield", 0 (none) for the others
+    impedance: NonNegative | None = None
+
+    @property
+    def impedance_factor(self) -> float:
+        if self.impedance is not None:
+            return self.impedance
+        return 1.0 if self.variant == "farfield" else 0.0
 
     @property
     def exclusion_factor(self) -> float:
@@ -335,7 +344,8 @@ class Scene(_Table):
         upwind = self.boundary.upwind  # the variant's defaults, resolved
         d["boundary"] = {"setting": self.boundary.setting, **faces,
                          "upwind": d["boundary"]["upwind"] | {"exclusion": upwind.exclusion_factor,
-                                                              "cap": upwind.cap_factor},
+                                                              "cap": upwind.cap_factor,
+                                                              "impedance": upwind.impedance_factor},
                          "inflow": d["boundary"]["inflow"]}
         if not d["explosion"]:
             del d["explosion"]
