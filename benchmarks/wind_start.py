@@ -12,6 +12,7 @@ the paper's cap and what cap it needs (`kazakami/settle/packing.py`, docs/upwind
     python benchmarks/wind_start.py                      # both packings, 0.2 s
     python benchmarks/wind_start.py --packing fcc --duration 6 --seed 2
     python benchmarks/wind_start.py --packing fcc --duration 4 --cap 1.0 --wind 1.5,1.5
+    python benchmarks/wind_start.py --packing fcc --duration 6 --variant farfield
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ OPEN = ("x-", "x+", "y+", "z-", "z+")
 
 
 def measure(packing: str, duration: float, cap: float | None, wind: tuple[float, float],
-            seed: int) -> None:
+            seed: int, variant: str = "smoothed", impedance: float | None = None) -> None:
     from kazakami.scene import validate_scene
     from kazakami.simulation import Simulation
 
@@ -33,7 +34,7 @@ def measure(packing: str, duration: float, cap: float | None, wind: tuple[float,
         "domain": {"size": [8.0, 5.0, 8.0]},
         "air": {"velocity": [wind[0], 0.0, wind[1]], "packing": packing},
         "boundary": {"y-": "wall", **{f: {"type": "outflow", "inflow": "upwind"} for f in OPEN},
-                     "upwind": {"cap": cap}},
+                     "upwind": {"cap": cap, "variant": variant, "impedance": impedance}},
         "scene": {"duration": duration, "seed": seed},
     })
     sim = Simulation(scene)
@@ -85,13 +86,17 @@ def main(argv=None) -> None:
                     help="[boundary.upwind] cap in units of N_air_init (default: the variant's)")
     ap.add_argument("--wind", default="2,0", help="initial wind u_x,u_z (2,0)")
     ap.add_argument("--seed", type=int, default=1, help="scene seed (1)")
+    ap.add_argument("--variant", choices=("smoothed", "paper", "farfield"), default="smoothed",
+                    help="[boundary.upwind] variant (smoothed)")
+    ap.add_argument("--impedance", type=float, default=None,
+                    help="[boundary.upwind] impedance (default: the variant's)")
     args = ap.parse_args(argv)
     wind = tuple(float(v) for v in args.wind.split(","))
     if len(wind) != 2:
         ap.error(f"--wind: expected two numbers u_x,u_z, got {args.wind!r}")
     machine = harness.print_header(f"wind start: u = {args.wind}, {args.duration:g} s")
     for packing in args.packing or ["disordered", "fcc"]:
-        measure(packing, args.duration, args.cap, wind, args.seed)
+        measure(packing, args.duration, args.cap, wind, args.seed, args.variant, args.impedance)
     harness.print_footer(machine)
 
 

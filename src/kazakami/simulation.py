@@ -212,7 +212,8 @@ class Simulation:
         if self.impedance_face.any():
             add_face_impedance(p.position, p.velocity, p.kind, p.pending, p.n, self.box,
                                self.impedance_face, np.asarray(self.scene.air.velocity, np.float64),
-                               self.lattice.spacing, self.impedance_speed, acc)
+                               self.lattice.spacing, self.impedance_speed,
+                               self.scene.boundary.upwind.resist == "inflow", acc)
         return acc, tdot
 
     def _apply_boundaries(self, dt: float) -> StepEvents:

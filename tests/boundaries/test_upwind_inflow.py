@@ -157,3 +157,4 @@ def test_cap_holds_over_a_whole_run(tmp_path, variant):
     assert (total <= np.maximum(previous, ceiling) + new_flames).all()
     assert total[-1] <= ceiling  # once the flames are out, the cap holds outright
     assert log["n_flame"][-1] > 0
+

@@ -104,14 +104,13 @@ class StepContext:
         if face is not None and count_outflow:
             self.events.outflow[face] += len(rows)
 
-    def add_inflow(self, face: int, position, velocity, temperature=None, kind=AIR) -> slice:
-        """Append pending inflow particles (air unless `kind` says otherwise) entering through
-        `face` (§4.4)."""
+    def add_inflow(self, face: int, position, velocity, temperature=None) -> slice:
+        """Append pending inflow air particles entering through `face` (§4.4)."""
         position = np.asarray(position, np.float64).reshape(-1, 3)
         m = len(position)
         T = self.T_a if temperature is None else temperature
         rows = self.particles.add(position, velocity=velocity, temperature=T, mass=self.air_mass,
-                                  radius=self.r_air, kind=kind, pending=True, inflow_face=face)
+                                  radius=self.r_air, kind=AIR, pending=True, inflow_face=face)
         if self.particles.n > len(self.doomed):
             grown = np.zeros(self.particles.n, bool)
             grown[: len(self.doomed)] = self.doomed

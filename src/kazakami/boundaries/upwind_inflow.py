@@ -37,7 +37,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..physics.terms import radius_from_temperature, rest_density
-from .base import AIR, WALL, BoundaryRule, StepContext
+from .base import WALL, BoundaryRule, StepContext
 from .exclusion import accept
 from .faces import inside_rectangle, signed_distance
 
@@ -81,7 +81,7 @@ class UpwindInflow(BoundaryRule):
             return
         p, cfg = ctx.particles, self.cfg
         near = ctx.near  # candidates lie within c_near r of a face
-        smoothed = cfg.variant != "paper"  # "farfield" is smoothed, plus its own two parts
+        smoothed = cfg.variant != "paper"  # "farfield" is "smoothed" plus the face impedance
         rho_0 = ctx.rho_initial if smoothed and ctx.rho_initial else self.rho_0
         vel = (ctx.pair.u_avg if smoothed else p.velocity)[near]
         eligible = (p.kind[near] != WALL) & ~ctx.doomed[near] & ~p.pending[near]
@@ -110,8 +110,6 @@ class UpwindInflow(BoundaryRule):
             inside[sel] = inside_rectangle(traced[sel], face, ctx.box)
         rows, faces, u, T, r_new, r_src, traced = (
             a[inside] for a in (rows, faces, u, T, r_new, r_src, traced))
-        # "farfield": a clone is what it stands for, so a flame crossing back in is a flame
-        kind = p.kind[rows] if cfg.variant == "farfield" else np.full(len(rows), AIR)
         added = np.arange(ctx.n_start, p.n)  # pending rows made earlier this step
         if smoothed:  # any particle: fluid, pending or wall
             obstacles = np.concatenate([near[~ctx.doomed[near]], added])
@@ -122,6 +120,5 @@ class UpwindInflow(BoundaryRule):
         for face in self.faces:
             sel = ok & (faces == face)
             if sel.any():
-                new = ctx.add_inflow(face, traced[sel], u[sel], temperature=T[sel],
-                                     kind=kind[sel])
+                new = ctx.add_inflow(face, traced[sel], u[sel], temperature=T[sel])
                 p.radius[new] = r_new[sel]

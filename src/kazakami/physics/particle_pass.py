@@ -33,7 +33,7 @@ def add_particle_terms(temperature, kind, pending, n, acc, tdot, c_buo, gravity,
 
 @njit(parallel=True, cache=True)
 def add_face_impedance(position, velocity, kind, pending, n, box, faces, u_far, spacing,
-                       c_sound, acc):
+                       c_sound, inflow_only, acc):
     """Add the outside air's push (`terms.face_impedance`) of each face with `faces[f]` to
     `acc`, in place, for non-pending fluid particles; `u_far` is the far-field wind."""
     for i in prange(n):
@@ -46,6 +46,8 @@ def add_face_impedance(position, velocity, kind, pending, n, box, faces, u_far, 
             sign = 1.0 if f % 2 == 0 else -1.0
             d_b = position[i, a] if f % 2 == 0 else box[a] - position[i, a]
             u_n = sign * (velocity[i, a] - u_far[a])
+            if inflow_only and u_n < 0.0:
+                continue
             acc[i, a] += sign * face_impedance(u_n, d_b, spacing, c_sound)
 
 

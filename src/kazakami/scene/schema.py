@@ -199,6 +199,7 @@ class Upwind(_Table):
     # the outside air's resistance at the face in units of its acoustic impedance rho c;
     # default 1 for "farfield", 0 (none) for the others
     impedance: NonNegative | None = None
+    resist: Literal["both", "inflow"] = "both"  # which flows through the face it resists
 
     @property
     def impedance_factor(self) -> float:
