@@ -21,18 +21,15 @@ from pathlib import Path
 import numpy as np
 
 from .boundaries import StepContext, StepEvents, build_rules, complete_inflow, open_faces
+from .boundaries.base import near_faces
+from .boundaries.impedance import FaceImpedance
 from .explosions import FlameSource
 from .io.checkpoint import read_checkpoint
 from .lattice import lattice_for
 from .neighbors import bin_particles
 from .particles import AIR, WALL, Particles
 from .physics.pair_pass import PairResult, pair_pass
-from .physics.particle_pass import (
-    add_face_impedance,
-    add_ignition_heating,
-    add_particle_terms,
-    update_radii,
-)
+from .physics.particle_pass import add_ignition_heating, add_particle_terms, update_radii
 from .physics.terms import WEIGHTS
 from .scene.schema import Scene
 from .stability import sound_speed
@@ -104,14 +101,7 @@ class Simulation:
         self.open_face = np.array(open_faces(scene), np.bool_)  # the open-face support's
         self.wall_face = ~self.open_face  # the wall support's (taken in `integrate`)
         self.rules = build_rules(scene, self.lattice)
-        self.impedance_face = np.zeros(6, np.bool_)  # faces where the outside air resists
-        impedance = 0.0
-        for rule in self.rules:
-            if rule.impedance > 0:
-                self.impedance_face[rule.faces] = True
-                impedance = max(impedance, rule.impedance)
-        self.impedance_speed = impedance * sound_speed(
-            self.lattice.spacing, scene.model.c_int, self.r_air, scene.air.mass)
+        self.impedance = self._face_impedance()
         self.sources = [FlameSource(e) for e in scene.explosion]
         self.pair = PairResult(0)
         self.settle = SettleSummary()
@@ -144,6 +134,18 @@ class Simulation:
         p.add(air_pos, velocity=np.asarray(a.velocity), temperature=a.temperature, mass=a.mass,
               radius=self.r_air, kind=AIR)
         return p
+
+    def _face_impedance(self) -> FaceImpedance | None:
+        """The outside air's answer on the faces of rules that ask for it ("farfield")."""
+        rules = [r for r in self.rules if r.impedance > 0]
+        if not rules:
+            return None
+        s, cfg = self.scene, self.scene.boundary.upwind
+        c = max(r.impedance for r in rules) * sound_speed(
+            self.lattice.spacing, s.model.c_int, self.r_air, s.air.mass)
+        faces = [f for r in rules for f in r.faces]
+        return FaceImpedance(faces, self.box, self.lattice.spacing, c, cfg.patch,
+                             cfg.impedance_time, s.air.velocity)
 
     def _initial_density(self) -> float | None:
         """Median number density of the air at t = 0, the smoothed and farfield rules' `rho_0`
@@ -182,6 +184,9 @@ class Simulation:
                   self.T_a, p.mass, p.radius, self.box, self.wall_face, self.scene.model.c_int,
                   self.pair.wall_force)
         complete_inflow(p, self.box)
+        if self.impedance is not None:
+            self.impedance.update(p, near_faces(p.position[: p.n], self.box,
+                                                self.lattice.spacing), dt)
         events = self._apply_boundaries(dt)
         self.step_index += 1
         if frame_due:
@@ -209,11 +214,8 @@ class Simulation:
         acc, tdot = self.pair.acc[: p.n], self.pair.tdot[: p.n]
         add_particle_terms(p.temperature, p.kind, p.pending, p.n, acc, tdot, m.c_buo,
                            m.gravity, self.T_a, m.c_rad, self.T_max)
-        if self.impedance_face.any():
-            add_face_impedance(p.position, p.velocity, p.kind, p.pending, p.n, self.box,
-                               self.impedance_face, np.asarray(self.scene.air.velocity, np.float64),
-                               self.lattice.spacing, self.impedance_speed,
-                               self.scene.boundary.upwind.resist == "inflow", acc)
+        if self.impedance is not None:
+            self.impedance.add_to(p, acc)
         return acc, tdot
 
     def _apply_boundaries(self, dt: float) -> StepEvents:
@@ -245,6 +247,7 @@ class Simulation:
             "emitted": [s.emitted for s in self.sources],
             "rng": self.rng.bit_generator.state,
             "settle": self.settle.__dict__,
+            "impedance": None if self.impedance is None else self.impedance.state(),
         }
         return self.particles.state(), meta
 
@@ -261,6 +264,8 @@ class Simulation:
         self.rng = np.random.default_rng()
         self.rng.bit_generator.state = meta["rng"]
         self.settle = SettleSummary(**meta["settle"])
+        if self.impedance is not None:
+            self.impedance.restore(meta["impedance"])
 
     @classmethod
     def from_state(cls, scene: Scene, arrays: dict, meta: dict) -> Simulation:

@@ -7,7 +7,7 @@ from __future__ import annotations
 from numba import njit, prange
 
 from ..particles import WALL
-from .terms import buoyancy, face_impedance, ignition_heating, radiation, radius_from_temperature
+from .terms import buoyancy, ignition_heating, radiation, radius_from_temperature
 
 
 @njit(parallel=True, cache=True)
@@ -29,26 +29,6 @@ def add_particle_terms(temperature, kind, pending, n, acc, tdot, c_buo, gravity,
         T = temperature[i]
         acc[i, 1] += buoyancy(T, c_buo, gravity, T_a)
         tdot[i] += radiation(T, c_rad, T_a, T_max)
-
-
-@njit(parallel=True, cache=True)
-def add_face_impedance(position, velocity, kind, pending, n, box, faces, u_far, spacing,
-                       c_sound, inflow_only, acc):
-    """Add the outside air's push (`terms.face_impedance`) of each face with `faces[f]` to
-    `acc`, in place, for non-pending fluid particles; `u_far` is the far-field wind."""
-    for i in prange(n):
-        if kind[i] == WALL or pending[i]:
-            continue
-        for f in range(6):
-            if not faces[f]:
-                continue
-            a = f // 2
-            sign = 1.0 if f % 2 == 0 else -1.0
-            d_b = position[i, a] if f % 2 == 0 else box[a] - position[i, a]
-            u_n = sign * (velocity[i, a] - u_far[a])
-            if inflow_only and u_n < 0.0:
-                continue
-            acc[i, a] += sign * face_impedance(u_n, d_b, spacing, c_sound)
 
 
 @njit(parallel=True, cache=True)

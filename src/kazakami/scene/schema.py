@@ -199,7 +199,8 @@ class Upwind(_Table):
     # the outside air's resistance at the face in units of its acoustic impedance rho c;
     # default 1 for "farfield", 0 (none) for the others
     impedance: NonNegative | None = None
-    resist: Literal["both", "inflow"] = "both"  # which flows through the face it resists
+    impedance_time: Positive = 1.0  # seconds: the running mean the impedance resists changes of
+    patch: Positive = 2.0  # side of the face patches that keep that mean (length units)
 
     @property
     def impedance_factor(self) -> float:
