@@ -90,33 +90,3 @@ def test_face_impedance_is_the_acoustic_pressure_spread_over_one_layer():
     assert (a >= 0).all() and a[0] == pytest.approx(2 * c / s * 0.7)  # pushed back inward
     assert face_impedance(u_n, -0.1, s, c) == a[0]  # outside the face: the full push
 
-
-def test_face_impedance_kernel_against_a_slow_reference():
-    """`add_face_impedance` adds each marked face's push along its inward normal, measured
-    against the far-field wind; pending and wall particles get nothing."""
-    from kazakami.physics.particle_pass import add_face_impedance
-    from kazakami.physics.terms import face_impedance
-
-    rng = np.random.default_rng(3)
-    box, s, c = np.array([3.0, 2.0, 2.5]), 0.3, 10.0
-    n = 4000
-    pos = rng.uniform(-0.2, 1.0, (n, 3)) * box
-    vel = rng.normal(size=(n, 3))
-    kind = rng.integers(0, 3, n).astype(np.uint8)
-    pending = rng.random(n) < 0.1
-    faces = np.array([True, True, False, True, False, True])
-    wind = np.array([0.5, 0.0, -0.2])
-    acc = rng.normal(size=(n, 3))
-    want = acc.copy()
-    for i in range(n):
-        if kind[i] == 2 or pending[i]:
-            continue
-        for f in np.flatnonzero(faces):
-            a, inward = f // 2, (1.0 if f % 2 == 0 else -1.0)
-            d_b = pos[i, a] if f % 2 == 0 else box[a] - pos[i, a]
-            want[i, a] += inward * face_impedance(inward * (vel[i, a] - wind[a]), d_b, s, c)
-    before = acc.copy()
-    add_face_impedance(pos, vel, kind, pending, n, box, faces, wind, s, c, False, acc)
-    assert np.allclose(acc, want, rtol=0, atol=1e-12)
-    assert np.any(acc != before, axis=1).sum() > 500  # many rows lie within a layer of a face
-

@@ -343,11 +343,12 @@ class Scene(_Table):
         for name, rule in self.boundary.faces.items():
             faces[name] = (rule.type if rule.inflow is None
                            else {"type": rule.type, "inflow": rule.inflow})
-        upwind = self.boundary.upwind  # the variant's defaults, resolved
+        upwind = self.boundary.upwind  # the variant's defaults, resolved, in field order
+        resolved = d["boundary"]["upwind"] | {"exclusion": upwind.exclusion_factor,
+                                              "cap": upwind.cap_factor,
+                                              "impedance": upwind.impedance_factor}
         d["boundary"] = {"setting": self.boundary.setting, **faces,
-                         "upwind": d["boundary"]["upwind"] | {"exclusion": upwind.exclusion_factor,
-                                                              "cap": upwind.cap_factor,
-                                                              "impedance": upwind.impedance_factor},
+                         "upwind": {k: resolved[k] for k in Upwind.model_fields if k in resolved},
                          "inflow": d["boundary"]["inflow"]}
         if not d["explosion"]:
             del d["explosion"]
