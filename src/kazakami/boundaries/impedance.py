@@ -56,7 +56,8 @@ class FaceImpedance:
     """The running means of the normal flow per face patch, and the push they set."""
 
     def __init__(self, faces, box, spacing: float, c_sound: float, patch: float, time: float,
-                 wind):
+                 wind, outflow_only: bool = False):
+        self.outflow_only = outflow_only
         self.faces = np.zeros(6, np.bool_)
         self.faces[list(faces)] = True
         self.box = np.asarray(box, np.float64)
@@ -69,9 +70,10 @@ class FaceImpedance:
         sizes = self.dims[:, 0] * self.dims[:, 1] * self.faces
         self.offsets = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
         self.means = np.empty(int(sizes.sum()))
-        for f in np.flatnonzero(self.faces):  # the far-field wind's inward normal component
-            sign = 1.0 if f % 2 == 0 else -1.0
-            self._of(f)[:] = sign * float(wind[f // 2])
+        self.far = np.zeros(6)  # the far-field wind's inward normal component per face
+        for f in np.flatnonzero(self.faces):
+            self.far[f] = (1.0 if f % 2 == 0 else -1.0) * float(wind[f // 2])
+            self._of(f)[:] = self.far[f]
 
     def _of(self, f: int) -> np.ndarray:
         size = self.dims[f, 0] * self.dims[f, 1]
@@ -106,6 +108,8 @@ class FaceImpedance:
             mean = self._of(f)
             seen = count > 0
             mean[seen] += rate * (total[seen] / count[seen] - mean[seen])
+            if self.outflow_only:
+                np.minimum(mean, self.far[f], out=mean)
 
     def state(self) -> list[float]:
         return self.means.tolist()

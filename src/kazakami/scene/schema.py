@@ -201,6 +201,7 @@ class Upwind(_Table):
     impedance: NonNegative | None = None
     impedance_time: Positive = 1.0  # seconds: the running mean the impedance resists changes of
     patch: Positive = 2.0  # side of the face patches that keep that mean (length units)
+    settle_outflow_only: bool = False  # experiment: only steady outflow stops being resisted
 
     @property
     def impedance_factor(self) -> float:
