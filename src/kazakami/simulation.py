@@ -145,7 +145,8 @@ class Simulation:
             self.lattice.spacing, s.model.c_int, self.r_air, s.air.mass)
         faces = [f for r in rules for f in r.faces]
         return FaceImpedance(faces, self.box, self.lattice.spacing, c, cfg.patch,
-                             cfg.impedance_time, s.air.velocity, cfg.settle_outflow_only)
+                             cfg.impedance_time, s.air.velocity, cfg.settle_outflow_only,
+                             cfg.free_rise and s.model.c_buo > 0, s.air.temperature)
 
     def _initial_density(self) -> float | None:
         """Median number density of the air at t = 0, the smoothed and farfield rules' `rho_0`

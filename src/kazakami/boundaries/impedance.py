@@ -28,8 +28,8 @@ def _tangents(axis: int) -> tuple[int, int]:
 
 
 @njit(parallel=True, cache=True)
-def add_face_impedance(position, velocity, kind, pending, n, box, faces, dims, offsets, means,
-                       patch, spacing, c_sound, acc):
+def add_face_impedance(position, velocity, temperature, kind, pending, n, box, faces, dims,
+                       offsets, means, patch, spacing, c_sound, free_rise, T_a, acc):
     """Add `terms.face_impedance` of each face with `faces[f]` to `acc`, in place, for
     non-pending fluid particles: `u_n` is measured against the mean of the particle's patch
     (`means[offsets[f] + i dims[f, 1] + j]`, patch (i, j) along the face's two tangents)."""
@@ -42,7 +42,7 @@ def add_face_impedance(position, velocity, kind, pending, n, box, faces, dims, o
             a = f // 2
             sign = 1.0 if f % 2 == 0 else -1.0
             d_b = position[p, a] if f % 2 == 0 else box[a] - position[p, a]
-            if d_b >= spacing:
+            if d_b >= spacing or (free_rise and f == 3 and temperature[p] > T_a):
                 continue
             t1 = 1 if a == 0 else 0
             t2 = 1 if a == 2 else 2
@@ -56,8 +56,9 @@ class FaceImpedance:
     """The running means of the normal flow per face patch, and the push they set."""
 
     def __init__(self, faces, box, spacing: float, c_sound: float, patch: float, time: float,
-                 wind, outflow_only: bool = False):
+                 wind, outflow_only: bool = False, free_rise: bool = False, T_a: float = 288.0):
         self.outflow_only = outflow_only
+        self.free_rise, self.T_a = free_rise, float(T_a)
         self.faces = np.zeros(6, np.bool_)
         self.faces[list(faces)] = True
         self.box = np.asarray(box, np.float64)
@@ -82,9 +83,9 @@ class FaceImpedance:
     def add_to(self, particles, acc) -> None:
         """Add the faces' push to `acc` (rows [0, n) of the particles)."""
         p = particles
-        add_face_impedance(p.position, p.velocity, p.kind, p.pending, p.n, self.box, self.faces,
-                           self.dims, self.offsets, self.means, self.patch, self.spacing,
-                           self.c_sound, acc)
+        add_face_impedance(p.position, p.velocity, p.temperature, p.kind, p.pending, p.n,
+                           self.box, self.faces, self.dims, self.offsets, self.means, self.patch,
+                           self.spacing, self.c_sound, self.free_rise, self.T_a, acc)
 
     def update(self, particles, rows, dt: float) -> None:
         """Move each patch's mean toward the mean inward velocity of the non-pending fluid

@@ -202,6 +202,7 @@ class Upwind(_Table):
     impedance_time: Positive = 1.0  # seconds: the running mean the impedance resists changes of
     patch: Positive = 2.0  # side of the face patches that keep that mean (length units)
     settle_outflow_only: bool = False  # experiment: only steady outflow stops being resisted
+    free_rise: bool = False  # experiment: buoyant (hot) gas leaves through y+ unresisted
 
     @property
     def impedance_factor(self) -> float:
