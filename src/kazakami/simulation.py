@@ -21,7 +21,6 @@ from pathlib import Path
 import numpy as np
 
 from .boundaries import StepContext, StepEvents, build_rules, complete_inflow, open_faces
-from .boundaries.base import near_faces
 from .boundaries.impedance import FaceImpedance
 from .explosions import FlameSource
 from .io.checkpoint import read_checkpoint
@@ -140,13 +139,12 @@ class Simulation:
         rules = [r for r in self.rules if r.impedance > 0]
         if not rules:
             return None
-        s, cfg = self.scene, self.scene.boundary.upwind
+        s = self.scene
         c = max(r.impedance for r in rules) * sound_speed(
             self.lattice.spacing, s.model.c_int, self.r_air, s.air.mass)
         faces = [f for r in rules for f in r.faces]
-        return FaceImpedance(faces, self.box, self.lattice.spacing, c, cfg.patch,
-                             cfg.impedance_time, s.air.velocity, cfg.settle_outflow_only,
-                             cfg.free_rise and s.model.c_buo > 0, s.air.temperature)
+        return FaceImpedance(faces, self.box, self.lattice.spacing, c, s.air.velocity,
+                             s.model.c_buo > 0, s.air.temperature)
 
     def _initial_density(self) -> float | None:
         """Median number density of the air at t = 0, the smoothed and farfield rules' `rho_0`
@@ -185,9 +183,6 @@ class Simulation:
                   self.T_a, p.mass, p.radius, self.box, self.wall_face, self.scene.model.c_int,
                   self.pair.wall_force)
         complete_inflow(p, self.box)
-        if self.impedance is not None:
-            self.impedance.update(p, near_faces(p.position[: p.n], self.box,
-                                                self.lattice.spacing), dt)
         events = self._apply_boundaries(dt)
         self.step_index += 1
         if frame_due:
@@ -248,7 +243,6 @@ class Simulation:
             "emitted": [s.emitted for s in self.sources],
             "rng": self.rng.bit_generator.state,
             "settle": self.settle.__dict__,
-            "impedance": None if self.impedance is None else self.impedance.state(),
         }
         return self.particles.state(), meta
 
@@ -265,8 +259,6 @@ class Simulation:
         self.rng = np.random.default_rng()
         self.rng.bit_generator.state = meta["rng"]
         self.settle = SettleSummary(**meta["settle"])
-        if self.impedance is not None:
-            self.impedance.restore(meta["impedance"])
 
     @classmethod
     def from_state(cls, scene: Scene, arrays: dict, meta: dict) -> Simulation:

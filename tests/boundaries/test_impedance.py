@@ -1,5 +1,5 @@
-"""The face impedance of the "farfield" upwind variant: its kernel, its running means, and a
-restart that keeps them."""
+"""The face impedance of the "farfield" upwind variant: its kernel against a slow reference,
+its direction and size, the buoyant exit through the top, and a restart."""
 
 import numpy as np
 import pytest
@@ -10,84 +10,61 @@ from kazakami.physics.terms import face_impedance
 
 BOX = np.array([6.0, 4.0, 5.0])
 FACES = [0, 1, 3, 5]  # x-, x+, y+, z+
+WIND = (0.4, 0.0, -0.2)
 
 
 def _gas(n=5000, seed=3):
     rng = np.random.default_rng(seed)
     p = Particles()
     p.add(rng.uniform(-0.05, 1.05, (n, 3)) * BOX, velocity=rng.normal(size=(n, 3)),
+          temperature=rng.uniform(250.0, 1500.0, n),
           kind=rng.integers(0, 3, n).astype(np.uint8), pending=rng.random(n) < 0.1)
     return p
 
 
-def _impedance(**kw):
-    args = dict(spacing=0.3, c_sound=10.0, patch=1.5, time=0.5, wind=(0.4, 0.0, -0.2))
-    return FaceImpedance(FACES, BOX, **{**args, **kw})
-
-
-def test_kernel_against_a_slow_reference():
-    """Each marked face pushes along its inward normal by `terms.face_impedance` of the
-    inward velocity minus its patch's mean; pending and wall particles get nothing."""
-    p, imp = _gas(), _impedance()
-    imp.means[:] = np.random.default_rng(1).normal(size=len(imp.means))
+@pytest.mark.parametrize("free_rise", [False, True])
+def test_kernel_against_a_slow_reference(free_rise):
+    """Each marked face pushes along its inward normal by `terms.face_impedance` of the inward
+    velocity relative to the far-field wind; pending and wall particles get nothing, and with
+    `free_rise` neither does gas hotter than T_a at the top face."""
+    p = _gas()
+    imp = FaceImpedance(FACES, BOX, 0.3, 10.0, WIND, free_rise, 288.0)
     acc = np.random.default_rng(2).normal(size=(p.n, 3))
     want = acc.copy()
     for k in range(p.n):
         if p.kind[k] == 2 or p.pending[k]:
             continue
         for f in FACES:
+            if free_rise and f == 3 and p.temperature[k] > 288.0:
+                continue
             a, sign = f // 2, (1.0 if f % 2 == 0 else -1.0)
-            t1, t2 = [t for t in range(3) if t != a]
             d_b = p.position[k, a] if f % 2 == 0 else BOX[a] - p.position[k, a]
-            i = min(max(int(p.position[k, t1] / 1.5), 0), imp.dims[f, 0] - 1)
-            j = min(max(int(p.position[k, t2] / 1.5), 0), imp.dims[f, 1] - 1)
-            mean = imp.means[imp.offsets[f] + i * imp.dims[f, 1] + j]
-            want[k, a] += sign * face_impedance(sign * p.velocity[k, a] - mean, d_b, 0.3, 10.0)
+            u_n = sign * (p.velocity[k, a] - WIND[a])
+            want[k, a] += sign * face_impedance(u_n, d_b, 0.3, 10.0)
     before = acc.copy()
     imp.add_to(p, acc)
     assert np.allclose(acc, want, rtol=0, atol=1e-12)
     assert np.any(acc != before, axis=1).sum() > 300  # many rows lie within a layer of a face
 
 
-def test_means_start_at_the_far_field_wind_and_follow_the_flow():
-    """A patch's mean starts at the wind's inward component and moves toward the mean inward
-    velocity of its layer by `dt / impedance_time` per step: a steady flow through the face
-    ends up unresisted. A patch without particles keeps its mean."""
-    imp = _impedance()
-    x_minus = imp.means[imp.offsets[0]: imp.offsets[1]]
-    x_plus = imp.means[imp.offsets[1]: imp.offsets[1] + imp.dims[1].prod()]
-    assert (x_minus == 0.4).all() and (x_plus == -0.4).all()  # wind +0.4 along x
-    # a slab of gas leaving through x+ at 1.5, in the layer of only some patches
+def test_outflow_is_pushed_back_inflow_held_back_the_wind_passes():
+    imp = FaceImpedance([0], BOX, 0.3, 10.0, (0.0, 0.0, 0.0), False, 288.0)
     p = Particles()
-    pos = np.column_stack([np.full(50, BOX[0] - 0.1), np.linspace(0.1, 2.9, 50),
-                           np.full(50, 0.7)])
-    p.add(pos, velocity=np.array([1.5, 0.0, 0.0]))
-    rows = np.arange(p.n)
-    imp.update(p, rows, dt=0.1)  # one step: a fifth of the way (dt / time = 0.2)
-    covered = np.zeros(imp.dims[1], bool)
-    covered[:2, 0] = True  # y in [0, 3), z in [0, 1.5)
-    assert np.allclose(x_plus.reshape(imp.dims[1])[covered], -0.4 + 0.2 * (-1.5 + 0.4))
-    assert (x_plus.reshape(imp.dims[1])[~covered] == -0.4).all()
-    for _ in range(200):
-        imp.update(p, rows, dt=0.1)
-    assert np.allclose(x_plus.reshape(imp.dims[1])[covered], -1.5)
-    acc = np.zeros((p.n, 3))
+    p.add([[0.05, 2.0, 2.5], [0.05, 2.0, 2.5]], velocity=[[-2.0, 0.5, 0.0], [1.0, 0.0, 0.0]])
+    acc = np.zeros((2, 3))
     imp.add_to(p, acc)
-    assert np.abs(acc).max() < 1e-9  # the steady outflow is no longer resisted
+    push = 2 * 10.0 / 0.3 * (1 - 0.05 / 0.3)
+    assert acc[0] == pytest.approx([push * 2.0, 0.0, 0.0])  # leaving through x-: pushed in
+    assert acc[1] == pytest.approx([-push * 1.0, 0.0, 0.0])  # drawn in: held back
+    windy = FaceImpedance([0], BOX, 0.3, 10.0, (1.0, 0.0, 0.0), False, 288.0)
+    acc[:] = 0.0
+    windy.add_to(p, acc)
+    assert acc[1, 0] == 0.0  # at the far-field wind's speed nothing resists
 
 
-def test_a_sudden_outflow_is_pushed_back():
-    imp = _impedance(wind=(0.0, 0.0, 0.0))
-    p = Particles()
-    p.add([[0.05, 2.0, 2.5]], velocity=[[-2.0, 0.0, 0.0]])  # leaving through x-
-    acc = np.zeros((1, 3))
-    imp.add_to(p, acc)
-    assert acc[0, 0] == pytest.approx(2 * 10.0 / 0.3 * (1 - 0.05 / 0.3) * 2.0)
-    assert acc[0, 1] == acc[0, 2] == 0.0
-
-
-def test_farfield_resume_keeps_the_means(tmp_path):
-    """The means are part of a checkpoint: a resumed run gives the same frames."""
+def test_farfield_resume_gives_the_same_frames(tmp_path):
+    """A farfield run resumed from a checkpoint continues exactly (its resolved scene reads
+    back the same, so the checkpoint's scene hash matches)."""
     from kazakami.cli import main
     from kazakami.io.frames import list_frames, read_frame
 

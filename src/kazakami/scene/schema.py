@@ -183,12 +183,13 @@ SETTINGS = {
 
 SMOOTHED_EXCLUSION = 0.95  # measured: see docs/upwind.md
 SMOOTHED_CAP = 1.1  # a safety net: the rule itself held 1.03-1.07 (docs/upwind.md)
+FARFIELD_IMPEDANCE = 3.0  # measured: 1 and 2 left the lateral explosion drifting (docs/upwind.md)
 
 
 class Upwind(_Table):
     """`[boundary.upwind]`: the upwind inflow rule (§5)."""
 
-    variant: Literal["smoothed", "paper", "farfield"] = "smoothed"
+    variant: Literal["farfield", "smoothed", "paper"] = "farfield"
     c_near: Positive = 3.0  # candidates within c_near r of the face
     c_dens: Positive = 1.2  # ... with number density below c_dens rho_0
     v_min: NonNegative = 1.0  # ... moving inward faster than v_min
@@ -196,19 +197,15 @@ class Upwind(_Table):
     exclusion: Annotated[float, Field(gt=0, le=2)] | None = None
     # count ceiling in units of N_air_init; default 1 for "paper", 1.1 for "smoothed"
     cap: Annotated[float, Field(ge=1, le=1.5)] | None = None
-    # the outside air's resistance at the face in units of its acoustic impedance rho c;
-    # default 1 for "farfield", 0 (none) for the others
+    # the outside air's resistance at the faces in units of its acoustic impedance rho c;
+    # default 3 for "farfield", 0 (none) for the others (kazakami.boundaries.impedance)
     impedance: NonNegative | None = None
-    impedance_time: Positive = 1.0  # seconds: the running mean the impedance resists changes of
-    patch: Positive = 2.0  # side of the face patches that keep that mean (length units)
-    settle_outflow_only: bool = False  # experiment: only steady outflow stops being resisted
-    free_rise: bool = False  # experiment: buoyant (hot) gas leaves through y+ unresisted
 
     @property
     def impedance_factor(self) -> float:
         if self.impedance is not None:
             return self.impedance
-        return 1.0 if self.variant == "farfield" else 0.0
+        return FARFIELD_IMPEDANCE if self.variant == "farfield" else 0.0
 
     @property
     def exclusion_factor(self) -> float:
