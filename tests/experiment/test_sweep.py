@@ -10,7 +10,10 @@ import pytest
 from kazakami.cli import main
 from kazakami.experiment.sweep import SweepError, parse_vary, plan_sweep, split_values
 
-TINY = ["--set", "air.settle=none", "--set", "domain.size=[4.0, 3.0, 4.0]",
+# c_near, the key varied below, changes a run only where inflow happens; in this tiny box the
+# default rule injects 1 particle in 0.6 s (326 leave), so the smoothed rule is used
+TINY = ["--set", "air.settle=none", "--set", "boundary.upwind.variant=smoothed",
+        "--set", "domain.size=[4.0, 3.0, 4.0]",
         "--set", "explosion[0].position=[2.0, 1.0, 2.0]", "--set", "explosion[0].count=300",
         "--duration", "0.6", "--no-sheets", "-q"]
 

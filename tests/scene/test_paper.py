@@ -43,7 +43,7 @@ def test_fig9_is_a_lateral_explosion_without_buoyancy(size):
 
 def test_bare_names_are_kazakamis_defaults():
     s = load_scene("fig9a")
-    assert s.air.settle == "fire" and s.boundary.upwind.variant == "smoothed"
+    assert s.air.settle == "fire" and s.boundary.upwind.variant == "farfield"
     assert s.boundary.setting == "upwind"
 
 
