@@ -16,20 +16,17 @@ just inside the face that moves inward stands for the stream behind it. So every
 6. The new particle is pending inflow air with `u = u_i`, `T = T_i`, `m = m_air`.
 
 Variants (`[boundary.upwind] variant`):
-- `"paper"`: exactly the steps above.
-- `"smoothed"` (default, SPEC §5 [choice]): (a) the exclusion counts *any* particle (fluid,
-  pending or wall), and (b) the candidate's neighbour-averaged velocity (pair pass `u_avg`)
-  replaces `u_i` in the inward-speed test, the back-trace and the injected velocity. A
-  prototype showed the paper's rule acting as a ratchet in a steady wind (fastest-first cloning
-  of particles that are fast by noise); these two changes damp it. kazakami adds (c) `rho_0` is
-  the median number density of the air at t = 0 (the settled atmosphere's, ~0.83, instead of
-  the lattice's 1.2, which a settled gas never reaches, so the density test never bound), and
-  (d) an exclusion radius of 0.95 `2 r c_dis`: one-by-one placement at a full spacing packs the
-  injected air ~25% thinner than the gas and starves the wind, and (e) a cap of
-  `1.1 N_air_init`: a wind needs the box's count at the open-face support's limit, which the
-  default crystal atmosphere starts ~5% below; the exclusion and the density test then stop the
-  inflow by themselves at 1.03-1.07, so the cap is a safety net (docs/upwind.md). `cap` is 1 for
-  "paper".
+- `"farfield"` (default, issue 13): `"smoothed"` plus the face impedance of
+  `boundaries.impedance` (the open faces answer a flow through them as the outside air would).
+  Against a far-boundary reference it keeps a lateral explosion's flames and stops the box
+  drifting, where "smoothed" blows them out (docs/upwind.md).
+- `"smoothed"` (SPEC §5 [choice]): (a) the exclusion counts *any* particle (fluid, pending or
+  wall), and (b) the candidate's neighbour-averaged velocity (pair pass `u_avg`) replaces `u_i`
+  in the inward-speed test, the back-trace and the injected velocity, which damps the paper
+  rule's ratchet in a steady wind; (c) `rho_0` is the median number density of the air at
+  t = 0, (d) the exclusion radius is 0.95 `2 r c_dis` and (e) the cap is `1.1 N_air_init`
+  (docs/upwind.md, history).
+- `"paper"`: exactly the steps above (exclusion 1, cap 1, the lattice's `rho_0`).
 """
 
 from __future__ import annotations
