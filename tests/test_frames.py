@@ -84,3 +84,17 @@ def test_info_estimates_a_full_fig9a_run_under_3_gb_by_default(capsys):
     assert every["output_estimate_bytes"] > 301 * particles * 42  # 42 B each, 301 frames
     assert main(["info", "fig9a"]) == 0
     assert "output       ~" in capsys.readouterr().out
+
+
+def test_list_checkpoints_skips_one_being_written(tmp_path):
+    """A checkpoint being written is a temporary sibling with the same suffix; listing it
+    would hand a half-written file to a resume (seen under load in the killed-worker test)."""
+    from kazakami.io.checkpoint import list_checkpoints
+
+    folder = tmp_path / "checkpoints"
+    folder.mkdir()
+    for name in ("checkpoint_000004.npz", "checkpoint_000006.tmp22461.npz",
+                 "checkpoint_000002.npz", "notes.npz"):
+        (folder / name).write_bytes(b"")
+    assert [p.name for p in list_checkpoints(tmp_path)] == ["checkpoint_000002.npz",
+                                                           "checkpoint_000004.npz"]

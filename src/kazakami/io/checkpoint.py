@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import zipfile
 from pathlib import Path
 
@@ -37,8 +38,14 @@ def write_state(path: Path, particle_state: dict, meta: dict) -> Path:
     return path
 
 
+CHECKPOINT_NAME = re.compile(r"checkpoint_\d+\.npz")
+
+
 def list_checkpoints(out: Path) -> list[Path]:
-    return sorted((Path(out) / CHECKPOINT_DIR).glob("checkpoint_[0-9]*[0-9].npz"))
+    """The finished checkpoints, oldest first: not the temporary file of one being written
+    (`checkpoint_000006.tmp123.npz`, which a glob would also match)."""
+    folder = Path(out) / CHECKPOINT_DIR
+    return sorted(p for p in folder.glob("checkpoint_*.npz") if CHECKPOINT_NAME.fullmatch(p.name))
 
 
 def read_checkpoint(path: Path) -> tuple[dict, dict]:
