@@ -11,8 +11,8 @@ the paper's cap and what cap it needs (`kazakami/settle/packing.py`, docs/upwind
 
     python benchmarks/wind_start.py                      # both packings, 0.2 s
     python benchmarks/wind_start.py --packing fcc --duration 6 --seed 2
-    python benchmarks/wind_start.py --packing fcc --duration 4 --cap 1.0 --wind 1.5,1.5
-    python benchmarks/wind_start.py --packing fcc --duration 6 --variant farfield
+    python benchmarks/wind_start.py --packing fcc --duration 4 --cap 1.0 --wind 1.5,1.5 \
+        --variant smoothed
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ OPEN = ("x-", "x+", "y+", "z-", "z+")
 
 
 def measure(packing: str, duration: float, cap: float | None, wind: tuple[float, float],
-            seed: int, variant: str = "smoothed", impedance: float | None = None) -> None:
+            seed: int, variant: str = "farfield", impedance: float | None = None) -> None:
     from kazakami.scene import validate_scene
     from kazakami.simulation import Simulation
 
@@ -86,8 +86,8 @@ def main(argv=None) -> None:
                     help="[boundary.upwind] cap in units of N_air_init (default: the variant's)")
     ap.add_argument("--wind", default="2,0", help="initial wind u_x,u_z (2,0)")
     ap.add_argument("--seed", type=int, default=1, help="scene seed (1)")
-    ap.add_argument("--variant", choices=("smoothed", "paper", "farfield"), default="smoothed",
-                    help="[boundary.upwind] variant (smoothed)")
+    ap.add_argument("--variant", choices=("farfield", "smoothed", "paper"), default="farfield",
+                    help="[boundary.upwind] variant (farfield, the default)")
     ap.add_argument("--impedance", type=float, default=None,
                     help="[boundary.upwind] impedance (default: the variant's)")
     args = ap.parse_args(argv)

@@ -147,7 +147,7 @@ def cmd_scenes(args) -> int:
     from .scene import builtin_names, load_scene
     from .scene.paper import TABLE1_RUNS
 
-    print("built-in scenes (kazakami's defaults: settled atmosphere, smoothed upwind inflow):")
+    print("built-in scenes (kazakami's defaults: settled atmosphere, farfield upwind inflow):")
     for name in builtin_names():
         scene = load_scene(name)
         print(f"  {name:14s} {scene.scene.description}")
