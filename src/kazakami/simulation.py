@@ -6,7 +6,8 @@ One step (DESIGN "One step, as a recipe"):
 2. radii     `r` from `T` (§3, eq. 7–8)
 3. bin       sort particles into cell order (both grids of `kazakami.neighbors`)
 4. pair pass repulsion, viscosity, conduction, density, stiffness, averaged velocity (§3)
-5. particle  buoyancy and radiation, no neighbours (eq. 10, 12)
+5. particle  buoyancy and radiation, no neighbours (eq. 10, 12); the face impedance of the
+             "farfield" upwind rule (`boundaries.impedance`)
 6. dt        the four limits of SPEC §3, clipped to the next frame time
 7. integrate igniting flames heat up; semi-implicit Euler with the wall support taken
              implicitly; pending inflow particles coast and complete (§4.4)
@@ -205,7 +206,8 @@ class Simulation:
         update_radii(p.temperature, p.mass, p.radius, p.kind, p.n, self.scene.model.k)
 
     def _particle_terms(self):
-        """Total acceleration and temperature rate: pair pass plus buoyancy and radiation."""
+        """Total acceleration and temperature rate: pair pass plus buoyancy, radiation and the
+        face impedance."""
         p, m = self.particles, self.scene.model
         acc, tdot = self.pair.acc[: p.n], self.pair.tdot[: p.n]
         add_particle_terms(p.temperature, p.kind, p.pending, p.n, acc, tdot, m.c_buo,

@@ -193,9 +193,9 @@ class Upwind(_Table):
     c_near: Positive = 3.0  # candidates within c_near r of the face
     c_dens: Positive = 1.2  # ... with number density below c_dens rho_0
     v_min: NonNegative = 1.0  # ... moving inward faster than v_min
-    # exclusion radius in units of 2 r c_dis; default 1 for "paper", 0.95 for "smoothed"
+    # exclusion radius in units of 2 r c_dis; default 1 for "paper", 0.95 for the others
     exclusion: Annotated[float, Field(gt=0, le=2)] | None = None
-    # count ceiling in units of N_air_init; default 1 for "paper", 1.1 for "smoothed"
+    # count ceiling in units of N_air_init; default 1 for "paper", 1.1 for the others
     cap: Annotated[float, Field(ge=1, le=1.5)] | None = None
     # the outside air's resistance at the faces in units of its acoustic impedance rho c;
     # default 3 for "farfield", 0 (none) for the others (kazakami.boundaries.impedance)
