@@ -1,5 +1,6 @@
 """The face impedance of the "farfield" upwind variant: its kernel against a slow reference,
-its direction and size, the buoyant exit through the top, and a restart."""
+its direction and size, and the buoyant exit through the top. (A farfield run's restart is
+`tests/test_simulation.py::test_resume_gives_identical_frames`: farfield is the default.)"""
 
 import numpy as np
 import pytest
@@ -61,33 +62,3 @@ def test_outflow_is_pushed_back_inflow_held_back_the_wind_passes():
     windy.add_to(p, acc)
     assert acc[1, 0] == 0.0  # at the far-field wind's speed nothing resists
 
-
-def test_farfield_resume_gives_the_same_frames(tmp_path):
-    """A farfield run resumed from a checkpoint continues exactly (its resolved scene reads
-    back the same, so the checkpoint's scene hash matches)."""
-    from kazakami.cli import main
-    from kazakami.io.frames import list_frames, read_frame
-
-    def run(name):
-        out = tmp_path / name
-        args = ["run", "demo", "-o", str(out), "-q", "--set", "air.settle=none", "--set",
-                "domain.size=[4.0, 3.0, 4.0]", "--set", "explosion[0].position=[2.0, 1.0, 2.0]",
-                "--set", "explosion[0].count=300", "--set", "output.checkpoint_every=2",
-                "--set", "boundary.upwind.variant='farfield'", "--duration", "0.2"]
-        assert main(args) == 0
-        return [read_frame(f) for f in list_frames(out)]
-
-    whole = run("whole")
-    out = tmp_path / "cut"
-    run("cut")
-    # a kill after frame 4: later frames and checkpoints as if never written
-    for f in list_frames(out)[5:]:
-        f.unlink()
-    for c in sorted((out / "checkpoints").glob("*.npz")):
-        if int(c.stem.split("_")[1]) > 4:
-            c.unlink()
-    assert (out / "checkpoints" / "checkpoint_000004.npz").exists()
-    assert main(["run", "--resume", str(out), "-q"]) == 0
-    resumed = [read_frame(f) for f in list_frames(out)]
-    assert len(resumed) == len(whole) == 7
-    assert all(np.array_equal(a["position"], b["position"]) for a, b in zip(whole, resumed))
