@@ -40,3 +40,32 @@ def test_one_injection_per_outflow_event():
 def test_no_injection_at_the_cap():
     p, ctx, _ = _run(n_leaving=4, n_air_init=7)  # 9 fluid, 4 leave: room for 2
     assert p.pending.sum() == 2 and ctx.n_fluid == 7
+
+
+def test_injection_keeps_off_the_fluid_at_the_face():
+    """Pending particles feel nothing, so one injected onto a fluid particle pushes it with the
+    whole overlap force, which then sets the step's acceleration limit. With air on every
+    lattice position of the x- face, the roomiest of 10 tries lies in a gap: no new particle is
+    within sqrt(r^2 + (r/2)^2) of the face's air (a random position is, about one time in four;
+    all ten tries are, about once in a million)."""
+    s = scene(INFLOW)
+    spacing = 2 * R_AIR * s.air.spacing_factor
+    grid = np.arange(0.5 * spacing, 4.0, spacing)
+    face_air = np.array([[0.0, y, z] for y in grid for z in grid])
+    leaving = [[2.0, 4.0 + 0.3, 0.05 * k + 0.2] for k in range(60)]
+    p = particles(np.concatenate([face_air, leaving]), np.zeros((len(face_air) + 60, 3)))
+    ctx, _ = context(s, p, n_air_init=10_000, seed=5)
+    Outflow([0, 1, 3, 4, 5], s, None).apply(ctx)
+    FixedInflow([FACE_INDEX["x-"]], s, None).apply(ctx)
+    ctx.finish()
+    close = np.hypot(R_AIR, 0.5 * R_AIR)
+
+    def nearest(points):
+        return np.linalg.norm(points[:, None, :] - face_air[None], axis=2).min(axis=1)
+
+    new = p.position[p.pending]
+    assert len(new) == 60
+    assert nearest(new).min() >= close
+    # the bound can fail: random positions on the face do come that close
+    random = np.c_[np.full(60, -R_AIR), np.random.default_rng(0).random((60, 2)) * 4.0]
+    assert np.mean(nearest(random) < close) > 0.1

@@ -104,11 +104,12 @@ def accept(cand, excl, cand_source, obstacles, obstacle_row, limit) -> np.ndarra
 
 
 @njit(cache=True)
-def first_clear(groups, sep, obstacles):
-    """For each group of tries (w, t, 3), in order, the first try farther than `sep` from every
-    obstacle and every earlier choice, or its last try when none is (then it is taken anyway).
-    Obstacles and choices are kept in one grid of cells of side >= `sep` (linked lists), so the
-    cost is linear in w t plus the obstacles. Returns the choices (w, 3)."""
+def clearest_try(groups, sep, obstacles):
+    """For each group of tries (w, t, 3), in order, the first try at least `sep` from every
+    obstacle and every earlier choice; when none is, the try whose nearest one is farthest (it
+    is taken anyway, with the most room it can have). Obstacles and choices are kept in one
+    grid of cells of side >= `sep` (linked lists), so the cost is linear in w t plus the
+    obstacles. Returns the choices (w, 3)."""
     w, t = groups.shape[0], groups.shape[1]
     k = len(obstacles)
     chosen = np.empty((w, 3))
@@ -142,26 +143,27 @@ def first_clear(groups, sep, obstacles):
         n += 1
     r2 = sep * sep
     for g in range(w):
-        pick = t - 1
+        pick = 0
+        best = -1.0  # the squared distance from the best try so far to its nearest point
         for c in range(t):
             x = groups[g, c]
             cell = _cell(x, lo, h, dims)
             cz = cell % dims[2]
             cy = (cell // dims[2]) % dims[1]
             cx = cell // (dims[1] * dims[2])
-            clear = True
+            nearest = r2
             for ax in range(max(cx - 1, 0), min(cx + 1, dims[0] - 1) + 1):
                 for ay in range(max(cy - 1, 0), min(cy + 1, dims[1] - 1) + 1):
                     for az in range(max(cz - 1, 0), min(cz + 1, dims[2] - 1) + 1):
                         q = head[(ax * dims[1] + ay) * dims[2] + az]
-                        while q >= 0 and clear:
+                        while q >= 0:
                             d2 = ((pts[q, 0] - x[0]) ** 2 + (pts[q, 1] - x[1]) ** 2
                                   + (pts[q, 2] - x[2]) ** 2)
-                            if d2 < r2:
-                                clear = False
+                            nearest = min(nearest, d2)
                             q = nxt[q]
-            if clear:
-                pick = c
+            if nearest > best:
+                pick, best = c, nearest
+            if nearest >= r2:
                 break
         chosen[g] = groups[g, pick]
         pts[n] = chosen[g]
