@@ -78,15 +78,35 @@ def test_repulsion_and_viscosity_conserve_momentum():
 
 
 def test_face_impedance_is_the_acoustic_pressure_spread_over_one_layer():
-    """`terms.face_impedance`: zero beyond one spacing, and its integral over the layer is
-    `-c u_n`, the acoustic pressure `rho c u_n` per unit of density (the plane-wave impedance)."""
-    from kazakami.physics.terms import face_impedance
+    """`terms.face_impedance_rate`: zero beyond one spacing, and the push `-gamma u_n`
+    integrates over the layer to `-c u_n`, the acoustic pressure `rho c u_n` per unit of density
+    (the plane-wave impedance)."""
+    from kazakami.physics.terms import face_impedance_rate
 
     s, c, u_n = 0.28, 11.5, -0.7  # gas leaving at 0.7
     d = np.linspace(0.0, s, 200_001)
-    a = np.array([face_impedance(u_n, x, s, c) for x in d])
-    assert face_impedance(u_n, s, s, c) == 0.0 and face_impedance(u_n, 2 * s, s, c) == 0.0
-    assert np.trapezoid(a, d) == pytest.approx(-c * u_n, rel=1e-6)
-    assert (a >= 0).all() and a[0] == pytest.approx(2 * c / s * 0.7)  # pushed back inward
-    assert face_impedance(u_n, -0.1, s, c) == a[0]  # outside the face: the full push
+    gamma = np.array([face_impedance_rate(x, s, c) for x in d])
+    assert face_impedance_rate(s, s, c) == 0.0 and face_impedance_rate(2 * s, s, c) == 0.0
+    assert np.trapezoid(-gamma * u_n, d) == pytest.approx(-c * u_n, rel=1e-6)
+    assert (gamma >= 0).all() and gamma[0] == pytest.approx(2 * c / s)
+    assert face_impedance_rate(-0.1, s, c) == gamma[0]  # outside the face: the full rate
 
+
+def test_face_impedance_decay_solves_its_ode_for_any_step():
+    """`face_impedance_decay` is the exact solution of `du/dt = -gamma u`: n steps give
+    `u0 exp(-gamma t)`, at a step where an explicit force would flip the sign (`gamma dt = 1.7`)
+    or grow (`gamma dt = 4`), and for small steps it is that force's update."""
+    from kazakami.physics.terms import face_impedance_decay, face_impedance_rate
+
+    s, c, d_b, u0 = 0.28, 11.5, 0.07, -2.0
+    gamma = face_impedance_rate(d_b, s, c)
+    for gamma_dt in (1.7, 4.0):
+        dt, u = gamma_dt / gamma, u0
+        for _ in range(5):
+            u = face_impedance_decay(u, d_b, s, c, dt)
+            assert u0 < u < 0.0  # relaxes toward the far field, never past it
+        assert u == pytest.approx(u0 * np.exp(-gamma * 5 * dt), rel=1e-12)
+        assert abs(u0 * (1 - gamma_dt) ** 5) > abs(u0) * 0.03  # the explicit force would not
+    dt = 1e-6
+    step = face_impedance_decay(u0, d_b, s, c, dt) - u0
+    assert step == pytest.approx(-gamma * u0 * dt, rel=gamma * dt)  # to first order

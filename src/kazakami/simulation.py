@@ -6,11 +6,11 @@ One step (DESIGN "One step, as a recipe"):
 2. radii     `r` from `T` (§3, eq. 7–8)
 3. bin       sort particles into cell order (both grids of `kazakami.neighbors`)
 4. pair pass repulsion, viscosity, conduction, density, stiffness, averaged velocity (§3)
-5. particle  buoyancy and radiation, no neighbours (eq. 10, 12); the face impedance of the
-             "farfield" upwind rule (`boundaries.impedance`)
+5. particle  buoyancy and radiation, no neighbours (eq. 10, 12)
 6. dt        the four limits of SPEC §3, clipped to the next frame time
-7. integrate igniting flames heat up; semi-implicit Euler with the wall support taken
-             implicitly; pending inflow particles coast and complete (§4.4)
+7. integrate the face impedance of the "farfield" upwind rule, exactly over dt
+             (`boundaries.impedance`); igniting flames heat up; semi-implicit Euler with the
+             wall support taken implicitly; pending inflow particles coast and complete (§4.4)
 8. boundary  each rule in order: wall safety, outflow / periodic, fixed inflow, upwind (§4, §5)
 """
 
@@ -179,6 +179,8 @@ class Simulation:
         dt, frame_due = clip_to_frame(self.time, dt, next_frame)
         if frame_due:
             dt_limit = "frame"
+        if self.impedance is not None:
+            self.impedance.damp(p, dt)
         add_ignition_heating(p.temperature, p.heat_rate, p.heat_target, tdot, p.n, dt)
         integrate(p.position, p.velocity, p.temperature, acc, tdot, p.kind, p.pending, p.n, dt,
                   self.T_a, p.mass, p.radius, self.box, self.wall_face, self.scene.model.c_int,
@@ -206,14 +208,11 @@ class Simulation:
         update_radii(p.temperature, p.mass, p.radius, p.kind, p.n, self.scene.model.k)
 
     def _particle_terms(self):
-        """Total acceleration and temperature rate: pair pass plus buoyancy, radiation and the
-        face impedance."""
+        """Total acceleration and temperature rate: pair pass plus buoyancy and radiation."""
         p, m = self.particles, self.scene.model
         acc, tdot = self.pair.acc[: p.n], self.pair.tdot[: p.n]
         add_particle_terms(p.temperature, p.kind, p.pending, p.n, acc, tdot, m.c_buo,
                            m.gravity, self.T_a, m.c_rad, self.T_max)
-        if self.impedance is not None:
-            self.impedance.add_to(p, acc)
         return acc, tdot
 
     def _apply_boundaries(self, dt: float) -> StepEvents:

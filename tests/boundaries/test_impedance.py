@@ -1,5 +1,6 @@
 """The face impedance of the "farfield" upwind variant: its kernel against a slow reference,
-its direction and size, and the buoyant exit through the top. (A farfield run's restart is
+its direction and size, its stability at a full-resolution step, and the buoyant exit through
+the top. (A farfield run's restart is
 `tests/test_simulation.py::test_resume_gives_identical_frames`: farfield is the default.)"""
 
 import numpy as np
@@ -7,7 +8,7 @@ import pytest
 
 from kazakami.boundaries.impedance import FaceImpedance
 from kazakami.particles import Particles
-from kazakami.physics.terms import face_impedance
+from kazakami.physics.terms import face_impedance_decay, face_impedance_rate
 
 BOX = np.array([6.0, 4.0, 5.0])
 FACES = [0, 1, 3, 5]  # x-, x+, y+, z+
@@ -25,40 +26,53 @@ def _gas(n=5000, seed=3):
 
 @pytest.mark.parametrize("free_rise", [False, True])
 def test_kernel_against_a_slow_reference(free_rise):
-    """Each marked face pushes along its inward normal by `terms.face_impedance` of the inward
-    velocity relative to the far-field wind; pending and wall particles get nothing, and with
-    `free_rise` neither does gas hotter than T_a at the top face."""
+    """Near each marked face the inward velocity relative to the far-field wind decays by
+    `terms.face_impedance_decay`; pending and wall particles keep theirs, and with `free_rise`
+    so does gas hotter than T_a at the top face."""
     p = _gas()
+    dt = 0.01
     imp = FaceImpedance(FACES, BOX, 0.3, 10.0, WIND, free_rise, 288.0)
-    acc = np.random.default_rng(2).normal(size=(p.n, 3))
-    want = acc.copy()
+    want = p.velocity[: p.n].copy()
     for k in range(p.n):
         if p.kind[k] == 2 or p.pending[k]:
             continue
         for f in FACES:
             if free_rise and f == 3 and p.temperature[k] > 288.0:
                 continue
-            a, sign = f // 2, (1.0 if f % 2 == 0 else -1.0)
+            a = f // 2
             d_b = p.position[k, a] if f % 2 == 0 else BOX[a] - p.position[k, a]
-            u_n = sign * (p.velocity[k, a] - WIND[a])
-            want[k, a] += sign * face_impedance(u_n, d_b, 0.3, 10.0)
-    before = acc.copy()
-    imp.add_to(p, acc)
-    assert np.allclose(acc, want, rtol=0, atol=1e-12)
-    assert np.any(acc != before, axis=1).sum() > 300  # many rows lie within a layer of a face
+            want[k, a] = WIND[a] + face_impedance_decay(want[k, a] - WIND[a], d_b, 0.3, 10.0, dt)
+    before = p.velocity[: p.n].copy()
+    imp.damp(p, dt)
+    assert np.allclose(p.velocity[: p.n], want, rtol=0, atol=1e-12)
+    assert np.any(p.velocity[: p.n] != before, axis=1).sum() > 300  # many lie near a face
 
 
 def test_outflow_is_pushed_back_inflow_held_back_the_wind_passes():
+    dt = 1e-5  # small: the decay is the force -gamma u_n dt, to first order
     imp = FaceImpedance([0], BOX, 0.3, 10.0, (0.0, 0.0, 0.0), False, 288.0)
     p = Particles()
     p.add([[0.05, 2.0, 2.5], [0.05, 2.0, 2.5]], velocity=[[-2.0, 0.5, 0.0], [1.0, 0.0, 0.0]])
-    acc = np.zeros((2, 3))
-    imp.add_to(p, acc)
-    push = 2 * 10.0 / 0.3 * (1 - 0.05 / 0.3)
-    assert acc[0] == pytest.approx([push * 2.0, 0.0, 0.0])  # leaving through x-: pushed in
-    assert acc[1] == pytest.approx([-push * 1.0, 0.0, 0.0])  # drawn in: held back
+    imp.damp(p, dt)
+    gamma = face_impedance_rate(0.05, 0.3, 10.0)
+    assert gamma == pytest.approx(2 * 10.0 / 0.3 * (1 - 0.05 / 0.3))
+    dv = p.velocity[:2] - [[-2.0, 0.5, 0.0], [1.0, 0.0, 0.0]]
+    assert dv[0] == pytest.approx([gamma * 2.0 * dt, 0.0, 0.0], rel=1e-3)  # leaving: pushed in
+    assert dv[1] == pytest.approx([-gamma * 1.0 * dt, 0.0, 0.0], rel=1e-3)  # drawn in: held back
     windy = FaceImpedance([0], BOX, 0.3, 10.0, (1.0, 0.0, 0.0), False, 288.0)
-    acc[:] = 0.0
-    windy.add_to(p, acc)
-    assert acc[1, 0] == 0.0  # at the far-field wind's speed nothing resists
+    p.velocity[1] = [1.0, 0.0, 0.0]
+    windy.damp(p, 1.0)
+    assert p.velocity[1, 0] == 1.0  # at the far-field wind's speed nothing resists
 
+
+def test_a_long_step_relaxes_to_the_far_field_without_overshoot():
+    """At `gamma dt = 4` (a quiet full-resolution step at impedance 3) the gas at the face ends
+    between its velocity and the wind's; the explicit force would have sent it to -3 times its
+    inward speed."""
+    imp = FaceImpedance([0], BOX, 0.3, 10.0, (0.5, 0.0, 0.0), False, 288.0)
+    p = Particles()
+    p.add([[0.0, 2.0, 2.5]], velocity=[[-1.5, 0.0, 0.0]])
+    gamma = face_impedance_rate(0.0, 0.3, 10.0)
+    imp.damp(p, 4.0 / gamma)
+    assert -1.5 < p.velocity[0, 0] < 0.5
+    assert p.velocity[0, 0] == pytest.approx(0.5 - 2.0 * np.exp(-4.0))

@@ -126,20 +126,30 @@ def wall_support_step(d_b, r, k):
 
 
 @njit(inline="always", cache=True)
-def face_impedance(u_n, d_b, spacing, c_sound):
-    """The outside air's push at an open face (kazakami's "farfield" upwind variant), along the
-    inward normal: `-(2 c / s) (1 - d_b / s) u_n` for `d_b < s`, 0 beyond, with `u_n` the
-    inward normal velocity relative to the far-field wind.
+def face_impedance_rate(d_b, spacing, c_sound):
+    """The damping rate of the outside air's push at an open face (kazakami's "farfield" upwind
+    variant): the push is `-gamma u_n` along the inward normal with `gamma = (2 c / s)(1 - d_b /
+    s)` for `d_b < s` (full rate outside the face), 0 beyond; `u_n` is the inward normal
+    velocity relative to the far-field wind.
 
     The gas beyond a face is not there, so an open face holds only a fixed pressure and a flow
     through it meets no resistance. Real air outside would answer with its acoustic pressure
     `p = rho c u` (the plane-wave impedance: what a non-reflecting boundary imposes). Spread
     over the first layer of particles (area `s^2`, mass `rho s^3`, the ramp integrates to one
-    layer) it is this acceleration: gas pushed out or drawn in at `u_n` feels the inertia of
-    the air it would move."""
+    layer) it is this rate: gas pushed out or drawn in at `u_n` feels the inertia of the air it
+    would move. `gamma dt` reaches 3-4 in a quiet full-resolution step, so it is integrated
+    exactly (`face_impedance_decay`), not as a force."""
     if d_b >= spacing:
         return 0.0
-    return -2.0 * c_sound / spacing * (1.0 - max(d_b, 0.0) / spacing) * u_n
+    return 2.0 * c_sound / spacing * (1.0 - max(d_b, 0.0) / spacing)
+
+
+@njit(inline="always", cache=True)
+def face_impedance_decay(u_n, d_b, spacing, c_sound, dt):
+    """`u_n` after `dt` of `du_n/dt = -gamma u_n` alone: `u_n exp(-gamma dt)`, stable and
+    without overshoot for any step (an explicit update flips the sign for `gamma dt > 1` and
+    grows for `gamma dt > 2`)."""
+    return u_n * math.exp(-face_impedance_rate(d_b, spacing, c_sound) * dt)
 
 
 @njit(inline="always", cache=True)

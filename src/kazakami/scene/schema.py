@@ -183,7 +183,7 @@ SETTINGS = {
 
 SMOOTHED_EXCLUSION = 0.95  # measured: see docs/upwind.md
 SMOOTHED_CAP = 1.1  # a safety net: the rule itself held 1.03-1.07 (docs/upwind.md)
-FARFIELD_IMPEDANCE = 3.0  # measured: 1 and 2 left the lateral explosion drifting (docs/upwind.md)
+FARFIELD_IMPEDANCE = 10.0  # measured against the far-boundary reference (docs/upwind.md)
 
 
 class Upwind(_Table):
@@ -198,7 +198,7 @@ class Upwind(_Table):
     # count ceiling in units of N_air_init; default 1 for "paper", 1.1 for the others
     cap: Annotated[float, Field(ge=1, le=1.5)] | None = None
     # the outside air's resistance at the faces in units of its acoustic impedance rho c;
-    # default 3 for "farfield", 0 (none) for the others (kazakami.boundaries.impedance)
+    # default 10 for "farfield", 0 (none) for the others (kazakami.boundaries.impedance)
     impedance: NonNegative | None = None
 
     @property
