@@ -6,10 +6,10 @@ stays, because upwind inflow copies it back in: the box becomes a wind tunnel. A
 would answer a flow through the face with its acoustic pressure `rho c (u_n - u_far,n)`, the
 plane-wave impedance of a non-reflecting boundary, against the far-field wind `air.velocity`:
 `terms.face_impedance_rate`, spread over the first layer of particles and integrated exactly
-over each step (its rate times a quiet step reaches 3-4, where a force would overshoot or blow
-up). A wind at the far-field speed passes freely. Hot gas leaving through the top face (y+)
-under buoyancy is left alone: its buoyancy carries it on outside, where the still air of this
-model is not what it meets.
+over each step (its rate times a step is several, where a force would overshoot or blow up).
+A wind at the far-field speed passes freely. Hot gas leaving through the top face (y+) under
+buoyancy is left alone: its buoyancy carries it on outside, where the still air of this model
+is not what it meets.
 docs/upwind.md gives the measurements that chose it and its factor.
 """
 

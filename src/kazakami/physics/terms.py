@@ -137,8 +137,8 @@ def face_impedance_rate(d_b, spacing, c_sound):
     `p = rho c u` (the plane-wave impedance: what a non-reflecting boundary imposes). Spread
     over the first layer of particles (area `s^2`, mass `rho s^3`, the ramp integrates to one
     layer) it is this rate: gas pushed out or drawn in at `u_n` feels the inertia of the air it
-    would move. `gamma dt` reaches 3-4 in a quiet full-resolution step, so it is integrated
-    exactly (`face_impedance_decay`), not as a force."""
+    would move. At the default factor `gamma dt` is 4–11 in a full-resolution step, so it is
+    integrated exactly (`face_impedance_decay`), not as a force."""
     if d_b >= spacing:
         return 0.0
     return 2.0 * c_sound / spacing * (1.0 - max(d_b, 0.0) / spacing)
