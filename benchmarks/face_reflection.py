@@ -47,17 +47,25 @@ def scene_for(length: float, width: float, faces: str, seed: int):
     })
 
 
+def lattice_sound_speed(scene) -> float:
+    """`s sqrt(c_int / (2 r m))` of the scene's lattice, without building a simulation."""
+    from kazakami.lattice import lattice_for
+    from kazakami.stability import sound_speed
+
+    lat = lattice_for(scene)
+    return sound_speed(lat.spacing, scene.model.c_int, lat.r_air, scene.air.mass)
+
+
 def measure(length: float, width: float, faces: str, amplitude: float, slab: float,
             until: float, seed: int) -> dict:
     """Run the tube to `until` seconds: energy and x-momentum against the start, the sound
     speed measured and the lattice's."""
     from kazakami.particles import AIR
     from kazakami.simulation import Simulation
-    from kazakami.stability import sound_speed
 
     sim = Simulation(scene_for(length, width, faces, seed))
-    s, p = sim.scene, sim.particles
-    c_lattice = sound_speed(sim.lattice.spacing, s.model.c_int, sim.r_air, s.air.mass)
+    p = sim.particles
+    c_lattice = lattice_sound_speed(sim.scene)
     mid = 0.5 * sim.box[0]
     pulse = (p.kind[: p.n] == AIR) & (np.abs(p.position[: p.n, 0] - mid) < 0.5 * slab)
     p.velocity[: p.n][pulse, 0] = amplitude
@@ -94,8 +102,8 @@ def main(argv=None) -> None:
     args = ap.parse_args(argv)
     harness.print_header("face_reflection: " + " ".join(f"--{k} {v}" for k, v in
                                                          vars(args).items()))
-    c = measure(args.length, args.width, "wall", args.amplitude, args.slab, 0.0, args.seed)
-    until = (1.0 + args.after) * (0.5 * (args.length - args.slab)) / c["c_lattice"]
+    c = lattice_sound_speed(scene_for(args.length, args.width, "wall", args.seed))
+    until = (1.0 + args.after) * (0.5 * (args.length - args.slab)) / c
     free = measure(3 * args.length, args.width, "wall", args.amplitude, args.slab, until,
                    args.seed)
     print(f"at t = {until:.2f} s; the long tube keeps E/E0 {free['E']:.3f}, P/P0 "

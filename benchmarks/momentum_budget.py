@@ -29,7 +29,7 @@ class Budget:
     def __init__(self, sim):
         from kazakami.particles import WALL
 
-        self.sim, self.WALL = sim, WALL
+        self.sim = sim
         self.totals = dict(emit=0.0, force=0.0, imp_lo=0.0, imp_hi=0.0)
         self.out = np.zeros(6)
         self.into = np.zeros(6)
@@ -37,10 +37,9 @@ class Budget:
         bound, integrate_step = sim._apply_boundaries, sim.step
         p = sim.particles
 
-        def momentum(rows=slice(None)):
+        def momentum():
             n = p.n
-            fluid = p.kind[:n] != WALL
-            return float((p.mass[:n] * p.velocity[:n, 0] * fluid)[rows].sum())
+            return float((p.mass[:n] * p.velocity[:n, 0] * (p.kind[:n] != WALL)).sum())
 
         def tallied_emit():
             before = momentum()
@@ -75,9 +74,7 @@ class Budget:
         def tallied_step():
             before = momentum()
             record = integrate_step()
-            change = momentum() - before
-            # what is left of the step's change once the stages above are counted: the forces
-            self._force_step(change)
+            self._force_step(momentum() - before)
             return record
 
         self._last = dict(self.totals)
@@ -88,6 +85,7 @@ class Budget:
         self.step = tallied_step
 
     def _force_step(self, change):
+        """Book what is left of a step's change once the stages above are counted: the forces."""
         staged = sum(self.totals[k] - self._last[k] for k in ("emit", "imp_lo", "imp_hi"))
         io = float(self.into.sum() - self.out.sum())
         self.totals["force"] += change - staged - (io - self._last_io)

@@ -106,7 +106,6 @@ def test_face_impedance_decay_solves_its_ode_for_any_step():
             u = face_impedance_decay(u, d_b, s, c, dt)
             assert u0 < u < 0.0  # relaxes toward the far field, never past it
         assert u == pytest.approx(u0 * np.exp(-gamma * 5 * dt), rel=1e-12)
-        assert abs(u0 * (1 - gamma_dt) ** 5) > abs(u0) * 0.03  # the explicit force would not
     dt = 1e-6
     step = face_impedance_decay(u0, d_b, s, c, dt) - u0
     assert step == pytest.approx(-gamma * u0 * dt, rel=gamma * dt)  # to first order

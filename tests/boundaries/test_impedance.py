@@ -66,9 +66,9 @@ def test_outflow_is_pushed_back_inflow_held_back_the_wind_passes():
 
 
 def test_a_long_step_relaxes_to_the_far_field_without_overshoot():
-    """At `gamma dt = 4` (a quiet full-resolution step at impedance 3) the gas at the face ends
-    between its velocity and the wind's; the explicit force would have sent it to -3 times its
-    inward speed."""
+    """At `gamma dt = 4` (full-resolution steps give 4-11 at the default factor) the gas at the
+    face ends between its velocity and the wind's; the explicit force would have sent it to -3
+    times its inward speed."""
     imp = FaceImpedance([0], BOX, 0.3, 10.0, (0.5, 0.0, 0.0), False, 288.0)
     p = Particles()
     p.add([[0.0, 2.0, 2.5]], velocity=[[-1.5, 0.0, 0.0]])
