@@ -131,7 +131,7 @@ class Time(_Table):
     dt_max: Positive = 1.0 / 60.0
     cfl: Positive = 1.0  # dt <= cfl r_air / v_max
     c_acc: Positive = 0.5  # dt <= c_acc sqrt(r_air / a_max)
-    c_stiff: Positive = 1.7  # dt <= c_stiff min sqrt(m / K)
+    c_stiff: Positive = 1.4  # dt <= c_stiff min sqrt(m / K)
 
 
 class Face(_Table):
