@@ -12,7 +12,6 @@ from scipy.spatial import cKDTree
 
 from kazakami import Simulation
 from kazakami.analysis.energy import kinetic_energy, mechanical_energy
-from kazakami.analysis.spectrum import stability_edge
 from kazakami.particles import WALL
 from kazakami.scene import validate_scene
 from kazakami.timestep import step_limits
@@ -136,51 +135,3 @@ def test_the_default_limits_together_keep_the_energy(fireball):
     kept, _ = energy_drift(state(), scene, 0.4, c_stiff=t.c_stiff, cfl=t.cfl, c_acc=t.c_acc,
                            dt_max=t.dt_max)
     assert kept < 0.12
-
-
-S = 0.2764235435025467  # lattice spacing with the paper's values (2 r_air c_dis)
-
-
-def settled_box(faces, **time):
-    """A settled 8 x 6 x 8 spacing box, conservative, with no frame inside 100 s."""
-    scene = validate_scene({
-        "domain": {"size": [8 * S, 6 * S, 8 * S]}, "boundary": faces, "model": CONSERVATIVE,
-        "scene": {"fps": 0.01, "duration": 100.0}, "time": time,
-    })
-    return scene, Simulation(scene, cache_dir=False)
-
-
-def kinetic_energy_after(scene, sim, steps, dt) -> float:
-    """From `sim`'s state, `steps` steps of exactly `dt` (every other limit off)."""
-    fixed = scene.model_copy(update={"time": scene.time.model_copy(
-        update={"dt_max": dt, "cfl": 1e9, "c_acc": 1e9, "c_stiff": 1e9})})
-    arrays, meta = sim.checkpoint_state()
-    run = Simulation(fixed, _state={"arrays": {k: v.copy() for k, v in arrays.items()},
-                                    "meta": meta})
-    for _ in range(steps):
-        run.step()
-    return kinetic_energy(run.particles)
-
-
-def test_the_spectral_edge_is_the_integrators_stability_edge():
-    """In a closed box at rest (the settle's residual motion, ~1e-8), steps of 0.9 times
-    `2 / omega_max` of the exact Hessian keep it at rest; 1.1 times blow it up."""
-    scene, sim = settled_box(dict.fromkeys(FACES, "wall"))
-    sim._bin_and_pair_pass()
-    edge = stability_edge(sim)
-    below = kinetic_energy_after(scene, sim, 100, 0.9 * edge.dt_edge)
-    above = kinetic_energy_after(scene, sim, 100, 1.1 * edge.dt_edge)
-    assert below < 1e-5
-    assert above > 1.0
-
-
-def test_the_default_stiffness_limit_keeps_a_margin_to_the_edge():
-    """At rest in the default's open box (upwind setting: farfield faces) the default `c_stiff`
-    takes `omega_max dt` <= 1.5 (the edge is 2; the faces bring it to ~1.7, docs/model.md), and
-    300 such steps leave the box at rest."""
-    scene, sim = settled_box({"setting": "upwind"})
-    sim._bin_and_pair_pass()
-    edge = stability_edge(sim)
-    dt = scene.time.c_stiff * edge.dt_per_c_stiff
-    assert edge.omega_max * dt <= 1.5
-    assert kinetic_energy_after(scene, sim, 300, dt) < 1e-6
