@@ -12,7 +12,7 @@ OTHER = "other"  # the step minus its stages: the step record (census) and Pytho
 
 # Top-level stages in the order `Simulation.step` runs them, and the sub-stages timed inside
 # them (a sub-stage's time is also part of its parent's).
-STAGES = ["emit", "radii", "bin", "pair_pass", "particle_terms", "dt_limits", "clip_to_frame",
+STAGES = ["emit", "radii", "bin", "pair_pass", "particle_terms", "dt_limits",
           "integrate", "complete_inflow", "boundaries"]
 SUBSTAGES = {
     "bin": ["bin.cell_keys", "bin.counting_sort", "bin.permute"],
@@ -81,7 +81,6 @@ def instrument(sim, timer: StageTimer, patch_globals: bool = True) -> list[str]:
     g(ks, "pair_pass", "pair_pass")
     timer.patch(sim, "_particle_terms", "particle_terms")
     g(ks, "step_limits", "dt_limits")
-    g(ks, "clip_to_frame", "clip_to_frame")
     g(ks, "integrate", "integrate")
     g(ks, "complete_inflow", "complete_inflow")
     timer.patch(sim, "_apply_boundaries", "boundaries")

@@ -269,3 +269,51 @@ def _run_full(tmp_path, args):
     out = tmp_path / "reference"
     assert main(["run", "demo", "-o", str(out)] + args) == 0
     return out
+
+
+def test_a_frame_between_steps_lies_on_each_particles_straight_path():
+    """`frame_particles(t)` for `t` at the step's start gives back the positions the step
+    started from (semi-implicit Euler moves `u dt` with the final `u`, the wall support
+    included); at the step's end, the positions themselves."""
+    scene = _scene([4.0, 3.0, 3.0], {"x-": "wall", "x+": "wall", "y-": "wall", "y+": "outflow",
+                                      "z-": "periodic", "z+": "periodic"},
+                   explosion=[{"position": [2.0, 1.0, 1.5], "count": 60, "duration": 0.05,
+                               "radius": 0.4, "velocity": [3.0, 0.0, 4.0]}])
+    sim = Simulation(scene)
+    for _ in range(40):
+        sim.step()
+    p = sim.particles
+    before = dict(zip(p.id.tolist(), p.position.copy()))
+    t0 = sim.time
+    sim.step()
+    p = sim.particles
+    at_start = sim.frame_particles(t0)
+    np.testing.assert_array_equal(sim.frame_particles(sim.time).position, p.position)
+    z = sim.box[2]
+    moved = 0
+    for i, pid in enumerate(p.id.tolist()):
+        if pid not in before:
+            continue
+        expected, got = before[pid], at_start.position[i]
+        dz = (got[2] - expected[2] + z / 2) % z - z / 2  # crossed z: re-entered at the other face
+        np.testing.assert_allclose([got[0], got[1], expected[2] + dz], expected, atol=1e-9)
+        moved += np.abs(p.position[i] - expected).max() > 1e-6
+    assert moved > 50
+
+
+def test_steps_do_not_land_on_frames_and_every_frame_is_at_its_time(tmp_path):
+    """Frames fall between steps: no step is shortened for one (at 7 fps no frame time is a
+    multiple of `dt_max`), and frame `k` holds time `k / fps` exactly."""
+    out = tmp_path / "run"
+    scene = load_scene("demo", overrides=["scene.duration=0.72", "scene.fps=7"],
+                       resolution=0.5)
+    run(Simulation(scene), out)
+    frames = list_frames(out)
+    assert len(frames) == 6
+    for k, path in enumerate(frames):
+        assert float(read_frame(path)["time"]) == k / 7
+    log = read_log(out / "log.csv")
+    times = np.asarray(log["time"], float)
+    assert set(log["dt_limit"]) <= {"dt_max", "speed", "acceleration", "stiffness"}
+    assert not np.isclose(times[:, None], np.arange(1, 6) / 7, rtol=0, atol=1e-9).any()
+    assert times[-1] >= 5 / 7

@@ -191,18 +191,20 @@ def _loop(sim, out: Path, *, progress: bool, on_started=None,
                     summary.unstable = (f"{StabilityCheck.message(rec, reason)}; its state is "
                                         f"in {path}, every frame before it is intact")
                     break
-                if rec.frame_due:
-                    write_frame(out, sim.frame_index, sim.particles, sim.time, sim.step_index,
-                                sim.box, layout)
+                if rec.frames:
+                    for k in rec.frames:
+                        t = k / sim.scene.scene.fps
+                        write_frame(out, k, sim.frame_particles(t), t, sim.step_index, sim.box,
+                                    layout)
                     log.flush()
-                    if sim.frame_index % every == 0 or sim.frame_index == sim.n_frames:
+                    if any(k % every == 0 or k == sim.n_frames for k in rec.frames):
                         write_checkpoint(out, sim.frame_index, *_state(sim, wall, digest))
                     c = rec.counts
                     rate = (sim.step_index - steps_at_start) / max(wall - wall_offset, 1e-9)
                     bar.set_postfix_str(
                         f"t={sim.time:.2f}s steps/s={rate:.1f} air={c['n_air']} "
                         f"flame={c['n_flame']} pending={c['n_pending']}", refresh=False)
-                    bar.update(1)
+                    bar.update(len(rec.frames))
                 if stop and sim.frame_index < sim.n_frames:
                     write_checkpoint(out, sim.frame_index, *_state(sim, wall, digest))
                     summary.interrupted = True

@@ -7,7 +7,7 @@ One step (DESIGN "One step, as a recipe"):
 3. bin       sort particles into cell order (both grids of `kazakami.neighbors`)
 4. pair pass repulsion, viscosity, conduction, density, stiffness, averaged velocity (§3)
 5. particle  buoyancy and radiation, no neighbours (eq. 10, 12)
-6. dt        the four limits of SPEC §3, clipped to the next frame time
+6. dt        the four limits of SPEC §3 (frames fall between steps: `frame_particles`)
 7. integrate the face impedance of the "farfield" upwind rule, exactly over dt
              (`boundaries.impedance`); igniting flames heat up; semi-implicit Euler with the
              wall support taken implicitly; pending inflow particles coast and complete (§4.4)
@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -33,7 +34,7 @@ from .physics.particle_pass import add_ignition_heating, add_particle_terms, upd
 from .physics.terms import WEIGHTS
 from .scene.schema import Scene
 from .stability import sound_speed
-from .timestep import clip_to_frame, integrate, step_limits
+from .timestep import integrate, step_limits
 
 SMALL_RADIUS_FACTOR = 1.1  # particles up to 1.1 r_air share the fine grid
 
@@ -47,7 +48,7 @@ class StepRecord:
     dt: float
     dt_limit: str
     events: StepEvents
-    frame_due: bool
+    frames: tuple = ()  # indices of the frames whose times this step passed
     counts: dict = field(default_factory=dict)  # n_air, n_flame, n_wall, n_pending after it
     v_max: float = 0.0
     kinetic_energy: float = 0.0
@@ -175,10 +176,6 @@ class Simulation:
         n_pass = p.n  # rows of this step's pair pass (the boundaries add and delete after it)
         limits = step_limits(p, acc, self.pair.stiffness[: p.n], self.r_air, t)
         dt, dt_limit = limits.binding()
-        next_frame = (self.frame_index + 1) / self.scene.scene.fps
-        dt, frame_due = clip_to_frame(self.time, dt, next_frame)
-        if frame_due:
-            dt_limit = "frame"
         if self.impedance is not None:
             self.impedance.damp(p, dt)
         add_ignition_heating(p.temperature, p.heat_rate, p.heat_target, tdot, p.n, dt)
@@ -188,14 +185,11 @@ class Simulation:
         complete_inflow(p, self.box)
         events = self._apply_boundaries(dt)
         self.step_index += 1
-        if frame_due:
-            self.frame_index += 1
-            self.time = next_frame
-        else:
-            self.time += dt
+        self.time += dt
+        frames = self._frames_passed()
         counts, v_max, energy = p.census()
         impulse = self.pair.wall_force[:n_pass].sum(axis=0) * dt
-        return StepRecord(self.step_index, self.time, dt, dt_limit, events, frame_due,
+        return StepRecord(self.step_index, self.time, dt, dt_limit, events, frames,
                           counts=counts, v_max=v_max, kinetic_energy=energy,
                           wall_impulse=tuple(map(float, impulse)))
 
@@ -275,3 +269,26 @@ class Simulation:
     def n_frames(self) -> int:
         """Frames after frame 0 (`frame_count`)."""
         return frame_count(self.scene)
+
+    def _frames_passed(self) -> tuple[int, ...]:
+        """Advance `frame_index` past every frame time the clock has reached; their indices."""
+        fps, passed = self.scene.scene.fps, []
+        while (self.frame_index < self.n_frames
+               and (self.frame_index + 1) / fps <= self.time + 1e-12):
+            self.frame_index += 1
+            passed.append(self.frame_index)
+        return tuple(passed)
+
+    def frame_particles(self, t: float) -> SimpleNamespace:
+        """The particles at frame time `t`, at most one step before the clock: positions on
+        the step's straight path (semi-implicit Euler moves each particle by `u dt` with the
+        step's final `u`, wall support included, so `x - u (time - t)` is exact; a particle
+        that crossed a periodic face is a pending one outside the other face, and stays so);
+        the other fields as the step left them. Steps need not land on
+        frames, so a frame costs no step of its own [choice; SPEC §3 clips steps to frames]."""
+        p = self.particles
+        position = p.position.copy()
+        fluid = p.kind != WALL
+        position[fluid] -= p.velocity[fluid] * (self.time - t)
+        return SimpleNamespace(position=position, velocity=p.velocity, temperature=p.temperature,
+                               radius=p.radius, kind=p.kind, id=p.id, pending=p.pending)

@@ -3,8 +3,8 @@
 The run loop (`kazakami.runner`) calls `StabilityCheck.check` after every step; the physics
 kernels know nothing of it. It trips when
 
-- the step collapses: the adaptive limit (speed, acceleration, stiffness, ...: any but
-  `dt_max` and a frame clip, which the user and the frames choose) stays below `DT_FLOOR` of
+- the step collapses: the adaptive limit (speed, acceleration, stiffness: any but `dt_max`,
+  which the user chooses) stays below `DT_FLOOR` of
   the frame interval, that is more than 10,000 steps per frame, for `COLLAPSE_STEPS` steps in
   a row;
 - speeds pass `SPEED_FACTOR` times the larger of the lattice sound speed
@@ -74,9 +74,8 @@ class StabilityCheck:
         if self.air_floor > 0 and air < self.air_floor:
             return (f"the atmosphere has emptied: {air} air left of "
                     f"{round(self.air_floor / AIR_LEFT)} at t = 0 (below {AIR_LEFT:.0%})")
-        if rec.dt_limit != "frame":  # a frame clip says nothing of the limits: skip it
-            collapsed = rec.dt_limit not in CHOSEN_LIMITS and rec.dt < self.dt_floor
-            self._collapsed = self._collapsed + 1 if collapsed else 0
+        collapsed = rec.dt_limit not in CHOSEN_LIMITS and rec.dt < self.dt_floor
+        self._collapsed = self._collapsed + 1 if collapsed else 0
         if self._collapsed >= COLLAPSE_STEPS:
             return (f"the step has collapsed: the {rec.dt_limit} limit below {self.dt_floor:.3g} "
                     f"({DT_FLOOR:g} of a frame) for {COLLAPSE_STEPS} steps")

@@ -1,7 +1,7 @@
 """The adaptive time step (SPEC §3) and the per-particle integrator.
 
-`dt = min(dt_max, cfl r_air / v_max, c_acc sqrt(r_air / a_max), c_stiff min_i sqrt(m_i / K_i))`,
-then clipped so that steps land exactly on frame times. Integration is semi-implicit Euler:
+`dt = min(dt_max, cfl r_air / v_max, c_acc sqrt(r_air / a_max), c_stiff min_i sqrt(m_i / K_i))`;
+frames fall between steps (`Simulation.frame_particles`). Integration is semi-implicit Euler:
 `u += a dt; x += u dt; T += Tdot dt` for fluid, fixed velocity for pending inflow particles,
 with the wall support (`physics.terms.wall_support_step`) taken implicitly, so that it needs
 no limit of its own and no fluid particle reaches a wall plane.
@@ -62,18 +62,6 @@ def step_limits(p, acc, stiffness, r_air: float, t) -> StepLimits:
         acceleration=t.c_acc * math.sqrt(r_air / a_max) if a_max > 0 else math.inf,
         stiffness=t.c_stiff * math.sqrt(mk) if math.isfinite(mk) else math.inf,
     )
-
-
-def clip_to_frame(time: float, dt: float, next_frame_time: float) -> tuple[float, bool]:
-    """Clip `dt` so the step lands on the next frame time; avoid a sliver step before it.
-
-    Returns (dt, lands_on_frame)."""
-    remaining = next_frame_time - time
-    if dt >= remaining * (1.0 - 1e-12):
-        return remaining, True
-    if dt > 0.8 * remaining:  # two balanced steps instead of one long and one sliver
-        return 0.5 * remaining, False
-    return dt, False
 
 
 @njit(parallel=True, cache=True)
