@@ -5,9 +5,11 @@ In a domain whose faces are far away (docs/reproduction.md: the far-boundary ref
 cloud stops once the push is over, the air around it comes to rest and almost no flame leaves.
 The default rule keeps that: its face impedance answers the push as the outside air would.
 "smoothed" turns the box into a wind tunnel that blows the flames out, and the paper's rule
-drifts the whole atmosphere (measured at 3 s: air drift 0.11, 0.47 and 2.99; flames left 600,
-478 and 493 of 600; air count at whole seconds from 1 s at least 0.94, 0.88 and 0.96 of
-the initial)."""
+drifts the whole atmosphere and carries the cloud with it (measured at 3 s, with frames between
+steps, commit after `c81f765`: air drift 0.08, 0.32 and 3.18; flames left 600, 529 and 582 of
+600; flame front p90 4.4, 5.1 and 8.7; air count from 1 s at least 0.91, 0.86 and 0.96 of the
+initial. With steps landing on frames the paper's rule had blown out 107 flames, and `farfield`
+had kept 0.94 of the air: the upwind rules inject per step, so they depend on the step)."""
 
 import numpy as np
 import pytest
@@ -60,4 +62,5 @@ def test_no_stall_the_box_stays_full_and_the_cloud_is_not_pushed_back(runs):
 @pytest.mark.slow
 def test_the_flames_stay_as_in_a_larger_domain(runs):
     assert runs["farfield"]["flames"] >= 0.97 * COUNT
-    assert runs["smoothed"]["flames"] < 0.9 * COUNT and runs["paper"]["flames"] < 0.9 * COUNT
+    assert runs["smoothed"]["flames"] < 0.9 * COUNT
+    assert runs["paper"]["front"] > runs["farfield"]["front"] + 3.0  # carried off by the drift
