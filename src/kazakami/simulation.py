@@ -280,12 +280,11 @@ class Simulation:
         return tuple(passed)
 
     def frame_particles(self, t: float) -> SimpleNamespace:
-        """The particles at frame time `t`, at most one step before the clock: positions on
-        the step's straight path (semi-implicit Euler moves each particle by `u dt` with the
-        step's final `u`, wall support included, so `x - u (time - t)` is exact; a particle
-        that crossed a periodic face is a pending one outside the other face, and stays so);
-        the other fields as the step left them. Steps need not land on
-        frames, so a frame costs no step of its own [choice; SPEC §3 clips steps to frames]."""
+        """The particles at frame time `t`, at most one step before the clock, so that steps
+        need not land on frames [choice; SPEC §3 clips them]. Positions lie on the step's
+        straight path: semi-implicit Euler moves each particle by `u dt` with the step's final
+        `u`, wall support included, so `x - u (time - t)` is exact. Other fields are the
+        step's end values."""
         p = self.particles
         position = p.position.copy()
         fluid = p.kind != WALL

@@ -4,9 +4,8 @@ The run loop (`kazakami.runner`) calls `StabilityCheck.check` after every step; 
 kernels know nothing of it. It trips when
 
 - the step collapses: the adaptive limit (speed, acceleration, stiffness: any but `dt_max`,
-  which the user chooses) stays below `DT_FLOOR` of
-  the frame interval, that is more than 10,000 steps per frame, for `COLLAPSE_STEPS` steps in
-  a row;
+  which the user chooses) stays below `DT_FLOOR` of the frame interval, that is more than
+  10,000 steps per frame, for `COLLAPSE_STEPS` steps in a row;
 - speeds pass `SPEED_FACTOR` times the larger of the lattice sound speed
   `c_s = s sqrt(c_int / (2 r_air m_air))` (SPEC §6; 11.5 with the paper's parameters) and the
   fastest speed the scene sets (explosions, wind, fixed inflow);
