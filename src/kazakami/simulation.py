@@ -286,8 +286,8 @@ class Simulation:
         `u`, wall support included, so `x - u (time - t)` is exact. Other fields are the
         step's end values."""
         p = self.particles
-        position = p.position.copy()
-        fluid = p.kind != WALL
-        position[fluid] -= p.velocity[fluid] * (self.time - t)
+        position = p.position - p.velocity * (self.time - t)
+        walls = np.flatnonzero(p.kind == WALL)  # at rest, but keep them exactly where they are
+        position[walls] = p.position[walls]
         return SimpleNamespace(position=position, velocity=p.velocity, temperature=p.temperature,
                                radius=p.radius, kind=p.kind, id=p.id, pending=p.pending)
