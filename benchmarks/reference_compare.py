@@ -243,8 +243,8 @@ def print_report(rep: dict) -> None:
     print(f"  step limits: dt {a['dt_kazakami']:.4e} ({a['dt_limit_kazakami']}) against "
           f"{a['dt_reference']:.4e} ({a['dt_limit_reference']}), relative difference "
           f"{a['dt_rel']:.1e}")
-    print(f"one step from the same state with kazakami's dt {c['dt_kazakami']:.3e} (after "
-          f"its frame clipping): {c['common_particles']:,} particles in both, "
+    print(f"one step from the same state with kazakami's dt {c['dt_kazakami']:.3e}: "
+          f"{c['common_particles']:,} particles in both, "
           f"{c['positions_differing']:,} positions differ by > {c['position_tolerance']:.1e} "
           f"(the boundary rules' work), the rest by <= "
           f"{c['max_position_difference_agreeing']:.1e}")

@@ -372,7 +372,7 @@ class ReferenceStep:
 
     def step(self, dt: float | None = None) -> dict:
         """Radii, pair and particle terms, step limits, semi-implicit Euler. `dt` forces the
-        step length (e.g. kazakami's, clipped to a frame); the limits are computed anyway."""
+        step length (e.g. kazakami's); the limits are computed anyway."""
         s, prm = self.s, self.params
         t = {}
         t0 = time.perf_counter()

@@ -6,7 +6,7 @@ cloud stops once the push is over, the air around it comes to rest and almost no
 The default rule keeps that: its face impedance answers the push as the outside air would.
 "smoothed" turns the box into a wind tunnel that blows the flames out, and the paper's rule
 drifts the whole atmosphere and carries the cloud with it (measured at 3 s, with frames between
-steps, commit after `c81f765`: air drift 0.08, 0.32 and 3.18; flames left 600, 529 and 582 of
+steps, commit `28ec4ae`: air drift 0.08, 0.32 and 3.18; flames left 600, 529 and 582 of
 600; flame front p90 4.4, 5.1 and 8.7; air count from 1 s at least 0.91, 0.86 and 0.96 of the
 initial. With steps landing on frames the paper's rule had blown out 107 flames, and `farfield`
 had kept 0.94 of the air: the upwind rules inject per step, so they depend on the step)."""
