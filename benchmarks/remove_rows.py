@@ -11,8 +11,18 @@ import argparse
 
 import harness
 import numpy as np
+from numba import njit, prange
 
-from kazakami.particles import FIELDS, Particles, _gather
+from kazakami.particles import FIELDS, Particles
+
+
+@njit(parallel=True, cache=True)
+def _gather(a, order, scratch):
+    """`a[:n] = a[order]` through `scratch`: gather, then copy back."""
+    for i in prange(len(order)):
+        scratch[i] = a[order[i]]
+    for i in prange(len(order)):
+        a[i] = scratch[i]
 
 
 def filled(n: int, seed: int = 0) -> Particles:
@@ -22,6 +32,17 @@ def filled(n: int, seed: int = 0) -> Particles:
     return p
 
 
+_SCRATCH: dict = {}
+
+
+def _scratch(a: np.ndarray) -> np.ndarray:
+    """A reusable buffer shaped and typed like field `a` (one per dtype and shape), as before."""
+    key = (a.dtype.str, a.shape[1:], len(a))
+    if key not in _SCRATCH:
+        _SCRATCH[key] = np.empty_like(a)
+    return _SCRATCH[key]
+
+
 def remove_by_gather(p: Particles, doomed: np.ndarray) -> None:
     """The earlier `Particles.remove`: a parallel gather per field over the rows after the
     first deleted one."""
@@ -29,7 +50,7 @@ def remove_by_gather(p: Particles, doomed: np.ndarray) -> None:
     keep = np.flatnonzero(~doomed[first:])
     for name in FIELDS:
         a = p._data[name]
-        _gather(a[first: p.n], keep, p._scratch(a)[: len(keep)])
+        _gather(a[first: p.n], keep, _scratch(a)[: len(keep)])
     p.n = first + len(keep)
 
 
