@@ -122,7 +122,7 @@ def test_reference_step_equals_kazakami_step_stages():
     p.temperature[p.kind == FLAME] = 1500.0  # radii must follow the temperature
     t = Time()
     prm = _params(dt_max=t.dt_max, cfl=t.cfl, c_acc=t.c_acc, c_stiff=t.c_stiff)
-    update_radii(p.temperature, p.mass, p.radius, p.kind, p.n, K)
+    update_radii(p.temperature, p.mass, p.radius, p.kind, p.n, K, T_A, MASS)
     out = _kazakami_forces(p, box, open_face, prm, LINEAR)
     state = ref.ReferenceStep.from_particles(p, prm, box, open_face)  # same (binned) order
     n = p.n

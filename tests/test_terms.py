@@ -109,3 +109,20 @@ def test_face_impedance_decay_solves_its_ode_for_any_step():
     dt = 1e-6
     step = face_impedance_decay(u0, d_b, s, c, dt) - u0
     assert step == pytest.approx(-gamma * u0 * dt, rel=gamma * dt)  # to first order
+
+
+def test_update_radii_is_eq_7_8_for_every_fluid_particle():
+    """Ambient air takes a radius computed once; it must be the formula's, as for the rest."""
+    from kazakami.particles import AIR, WALL
+    from kazakami.physics.particle_pass import update_radii
+    from kazakami.physics.terms import radius_from_temperature
+
+    k, m_air, T_a = 0.003, 0.025, 288.0
+    temperature = np.array([T_a, T_a, 289.0, 1800.0, T_a])
+    mass = np.array([m_air, 2 * m_air, m_air, m_air, m_air])  # the second: heavier, at T_a
+    kind = np.array([AIR, AIR, AIR, FLAME, WALL], np.uint8)
+    radius = np.full(5, -1.0)
+    update_radii(temperature, mass, radius, kind, 5, k, T_a, m_air)
+    expected = radius_from_temperature(mass, temperature, k)
+    np.testing.assert_allclose(radius[:4], expected[:4], rtol=1e-15)
+    assert radius[4] == -1.0  # walls keep theirs

@@ -199,7 +199,8 @@ class Simulation:
 
     def _update_radii(self) -> None:
         p = self.particles
-        update_radii(p.temperature, p.mass, p.radius, p.kind, p.n, self.scene.model.k)
+        update_radii(p.temperature, p.mass, p.radius, p.kind, p.n, self.scene.model.k, self.T_a,
+                     self.scene.air.mass)
 
     def _particle_terms(self):
         """Total acceleration and temperature rate: pair pass plus buoyancy and radiation."""
