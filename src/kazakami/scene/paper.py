@@ -4,7 +4,7 @@ A built-in name with a setting suffix, `NAME-inflow`, `NAME-periodic` or `NAME-u
 paper's run of that domain (§6.2): the boundary setting of §5, the lattice as placed
 (`air.settle = "none"`) and, for upwind inflow, the paper's own variant of the rule
 (`boundary.upwind.variant = "paper"`). The bare `NAME` is the same domain with kazakami's
-defaults (a settled atmosphere, the `smoothed` upwind variant).
+defaults (a settled atmosphere, the `farfield` upwind variant).
 """
 
 from __future__ import annotations
