@@ -135,3 +135,12 @@ def test_the_default_limits_together_keep_the_energy(fireball):
     kept, _ = energy_drift(state(), scene, 0.4, c_stiff=t.c_stiff, cfl=t.cfl, c_acc=t.c_acc,
                            dt_max=t.dt_max)
     assert kept < 0.12
+
+
+def test_total_force_sums_the_live_rows_only():
+    """The log's wall impulse: the sum of rows [0, n), not of the spare rows after them."""
+    from kazakami.timestep import total_force
+
+    force = np.random.default_rng(4).normal(size=(1000, 3))
+    force[700:] = 1e6  # spare rows must not count
+    np.testing.assert_allclose(total_force(force, 700), force[:700].sum(axis=0), rtol=1e-12)

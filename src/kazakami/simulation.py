@@ -34,7 +34,7 @@ from .physics.particle_pass import add_ignition_heating, add_particle_terms, upd
 from .physics.terms import WEIGHTS
 from .scene.schema import Scene
 from .stability import sound_speed
-from .timestep import integrate, step_limits
+from .timestep import integrate, step_limits, total_force
 
 SMALL_RADIUS_FACTOR = 1.1  # particles up to 1.1 r_air share the fine grid
 
@@ -188,7 +188,7 @@ class Simulation:
         self.time += dt
         frames = self._frames_passed()
         counts, v_max, energy = p.census()
-        impulse = self.pair.wall_force[:n_pass].sum(axis=0) * dt
+        impulse = [f * dt for f in total_force(self.pair.wall_force, n_pass)]
         return StepRecord(self.step_index, self.time, dt, dt_limit, events, frames,
                           counts=counts, v_max=v_max, kinetic_energy=energy,
                           wall_impulse=tuple(map(float, impulse)))
