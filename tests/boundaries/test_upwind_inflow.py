@@ -5,7 +5,7 @@ import pytest
 from helpers import R_AIR, context, particles, scene
 
 from kazakami.boundaries.faces import FACE_INDEX, signed_distance
-from kazakami.boundaries.upwind_inflow import UpwindInflow, back_trace, upwind_candidates
+from kazakami.boundaries.upwind_inflow import UpwindInflow, back_trace, scan_shell
 
 UPWIND = {"y-": "wall", **{f: {"type": "outflow", "inflow": "upwind"}
                            for f in ("x-", "x+", "y+", "z-", "z+")}}
@@ -30,13 +30,46 @@ def test_candidates_are_exactly_those_meeting_all_three_conditions():
     n = len(rows)
     pos = np.column_stack([d_b, rng.uniform(0, 4, n), rng.uniform(0, 4, n)])
     vel = np.column_stack([u_n, rng.normal(size=n), rng.normal(size=n)])
-    eligible = np.ones(n, bool)
-    eligible[0] = False  # a pending or deleted particle is never a candidate
-    got, got_db, got_un = upwind_candidates(pos, vel, np.full(n, R_AIR), rho, eligible, X_MINUS,
-                                            np.array([4.0, 4, 4]), c_near, c_dens, rho_0, v_min)
-    want[0] = False
-    assert set(got) == set(np.flatnonzero(want)) and len(got) == want.sum() > 0
-    assert np.allclose(got_db, d_b[got]) and np.allclose(got_un, u_n[got])
+    kind = np.zeros(n, np.uint8)
+    doomed = np.zeros(n, bool)
+    pending = np.zeros(n, bool)
+    kind[0], doomed[1], pending[2] = 2, True, True  # a wall, deleted, pending: never candidates
+    near = np.arange(1, n)  # only the shell is searched: row 0 is outside it
+    shell = scan_shell(near, pos, vel, np.full(n, R_AIR), rho, kind, doomed, pending, [X_MINUS],
+                       np.array([4.0, 4, 4]), c_near, c_dens, rho_0, v_min, 0.0)
+    got = shell.rows
+    want[:3] = False
+    assert list(got) == list(np.flatnonzero(want)) and len(got) == want.sum() > 0
+    assert (shell.face == X_MINUS).all()
+    assert np.array_equal(shell.d_b, d_b[got]) and np.array_equal(shell.u_n, u_n[got])
+    assert list(shell.pending) == [2]  # pending rows are the paper rule's obstacles
+
+
+def test_the_shell_obstacles_are_every_live_row_within_reach_of_a_face():
+    box = np.array([4.0, 4.0, 4.0])
+    pos = np.array([[0.1, 2, 2], [0.5, 2, 2], [2, 2, 3.95], [2, 2, 2], [-0.2, 2, 2], [0.1, 2, 2]])
+    n = len(pos)
+    doomed = np.zeros(n, bool)
+    doomed[5] = True
+    kind = np.array([0, 0, 2, 0, 0, 0], np.uint8)  # a wall near z+ is an obstacle too
+    shell = scan_shell(np.arange(n), pos, np.zeros((n, 3)), np.full(n, R_AIR), np.zeros(n), kind,
+                       doomed, np.zeros(n, bool), [X_MINUS, FACE_INDEX["z+"]], box, 3.0, 1.2,
+                       1.0, 1.0, 0.3)
+    assert list(shell.close) == [0, 2, 4]
+
+
+def test_a_row_near_an_edge_is_a_candidate_of_both_faces_in_face_order():
+    box = np.array([4.0, 4.0, 4.0])
+    x_plus, z_minus = FACE_INDEX["x+"], FACE_INDEX["z-"]
+    pos = np.array([[3.95, 2.0, 0.05], [2.0, 2.0, 0.05], [3.95, 2.0, 2.0]])
+    vel = np.array([[-2.0, 0.0, 2.0], [0.0, 0.0, 2.0], [-2.0, 0.0, 0.0]])
+    shell = scan_shell(np.arange(3), pos, vel, np.full(3, R_AIR), np.zeros(3),
+                       np.zeros(3, np.uint8), np.zeros(3, bool), np.zeros(3, bool),
+                       [z_minus, x_plus], box, 3.0, 1.2, 1.0, 1.0, 0.0)
+    pairs = list(zip(shell.rows, shell.face))
+    assert pairs == [(0, z_minus), (1, z_minus), (0, x_plus), (2, x_plus)]
+    np.testing.assert_allclose(shell.d_b, [0.05, 0.05, 0.05, 0.05])
+    np.testing.assert_allclose(shell.u_n, [2.0, 2.0, 2.0, 2.0])
 
 
 def test_back_trace_touches_the_face_from_outside():

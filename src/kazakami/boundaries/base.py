@@ -66,8 +66,8 @@ class StepContext:
         self.rho_initial = rho_initial  # median air number density at t = 0 (None: unknown)
         kind = particles.kind
         self.n_fluid = int(np.count_nonzero(kind != WALL))  # pending included
-        r_max = float(particles.radius.max()) if particles.n else r_air
-        self.reach = 6.0 * r_max if reach is None else reach
+        self.r_max = float(particles.radius.max()) if particles.n else r_air
+        self.reach = 6.0 * self.r_max if reach is None else reach
         self._near = None
         self._outside = None
 

@@ -31,24 +31,112 @@ Variants (`[boundary.upwind] variant`):
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
+from numba import njit, prange
 
 from ..physics.terms import radius_from_temperature, rest_density
 from .base import WALL, BoundaryRule, StepContext
 from .exclusion import accept
-from .faces import inside_rectangle, signed_distance
+from .faces import inside_rectangle
 
 
-def upwind_candidates(position, velocity, radius, density, eligible, face, box,
-                      c_near, c_dens, rho_0, v_min):
-    """Rows meeting all three candidate conditions of step 1 for `face`, and their `u_n`."""
+@njit(parallel=True, cache=True)
+def _classify_shell(near, position, velocity, radius, density, kind, doomed, pending, faces,
+                    box, c_near, rho_max, v_min, obstacle_reach, mask):
+    """Bits of `mask[q]` for row `i = near[q]`: bit `b < k` (k faces), `i` meets the three
+    conditions of step 1 for `faces[b]`; bit `k`, `i` is pending; bit `k + 1`, `i` is not deleted
+    and lies closer than `obstacle_reach` to one of `faces` (or beyond it)."""
+    k = len(faces)
+    for q in prange(len(near)):
+        i = near[q]
+        live = kind[i] != WALL and not doomed[i] and not pending[i]
+        candidate = live and density[i] < rho_max
+        bits = (1 << k) if pending[i] else 0
+        for b in range(k):
+            axis = faces[b] // 2
+            if faces[b] % 2 == 0:
+                d_b = position[i, axis]
+                u_n = velocity[i, axis]
+            else:
+                d_b = box[axis] - position[i, axis]
+                u_n = -velocity[i, axis]
+            if candidate and abs(d_b) < c_near * radius[i] and u_n > v_min:
+                bits |= 1 << b
+            if not doomed[i] and d_b < obstacle_reach:
+                bits |= 1 << (k + 1)
+        mask[q] = bits
+
+
+@njit(cache=True)
+def _group_by_bit(mask, near, n_bits):
+    """`near`'s rows grouped by the bits of `mask` (a row in every group whose bit it has), in
+    bit order, ascending within a group: `(rows, start)`, group `b` being
+    `rows[start[b]:start[b + 1]]`."""
+    start = np.zeros(n_bits + 1, np.int64)
+    for q in range(len(mask)):
+        if mask[q] == 0:  # most of the shell
+            continue
+        for b in range(n_bits):
+            if (mask[q] >> b) & 1:
+                start[b + 1] += 1
+    for b in range(n_bits):
+        start[b + 1] += start[b]
+    fill = start[:-1].copy()
+    rows = np.empty(start[-1], np.int64)
+    for q in range(len(mask)):
+        if mask[q] == 0:
+            continue
+        for b in range(n_bits):
+            if (mask[q] >> b) & 1:
+                rows[fill[b]] = near[q]
+                fill[b] += 1
+    return rows, start
+
+
+@dataclass
+class Shell:
+    """What the rule needs from the shell of rows near the faces, from one pass over it.
+
+    `rows`, `face`, `d_b`, `u_n`: the candidates of step 1, face by face in the rule's face
+    order, rows ascending within a face (a row near an edge can be a candidate of two faces).
+    `pending`: the pending rows (the paper's obstacles, §5.3). `close`: the rows not deleted that
+    lie within the obstacle reach of a face (every particle that can be within the exclusion
+    radius of a traced point, for the smoothed rule's obstacles)."""
+
+    rows: np.ndarray
+    face: np.ndarray
+    d_b: np.ndarray
+    u_n: np.ndarray
+    pending: np.ndarray
+    close: np.ndarray
+
+
+def scan_shell(near, position, velocity, radius, density, kind, doomed, pending, faces, box,
+               c_near, c_dens, rho_0, v_min, obstacle_reach) -> Shell:
+    """Step 1 and the obstacles over the rows `near` of the full arrays, without copying the
+    shell: one parallel pass, then one serial pass that groups the rows. Pending, deleted
+    (`doomed`) and wall rows are never candidates."""
+    faces = np.asarray(faces, np.int64)
+    near = np.asarray(near, np.int64)
+    box = np.asarray(box, np.float64)
+    k = len(faces)
+    mask = np.empty(len(near), np.int64)
+    _classify_shell(near, position, velocity, radius, density, kind, doomed, pending, faces, box,
+                    float(c_near), float(c_dens * rho_0), float(v_min), float(obstacle_reach),
+                    mask)
+    grouped, start = _group_by_bit(mask, near, k + 2)
+    rows = grouped[: start[k]]
+    face = np.repeat(faces, np.diff(start[: k + 1]))
     axis = face // 2
-    sign = 1.0 if face % 2 == 0 else -1.0
-    d_b = signed_distance(position, face, box)
-    u_n = sign * velocity[:, axis]
-    ok = eligible & (np.abs(d_b) < c_near * radius) & (density < c_dens * rho_0) & (u_n > v_min)
-    rows = np.flatnonzero(ok)
-    return rows, d_b[rows], u_n[rows]
+    upper = face % 2 == 1
+    x = position[rows, axis]
+    d_b = np.where(upper, box[axis] - x, x)
+    u = velocity[rows, axis]
+    u_n = np.where(upper, -u, u)
+    return Shell(rows, face, d_b, u_n, grouped[start[k]: start[k + 1]],
+                 grouped[start[k + 1]: start[k + 2]])
 
 
 def back_trace(x, u, d_b, u_n, r_source, r_new, c_dis):
@@ -77,30 +165,26 @@ class UpwindInflow(BoundaryRule):
         if room <= 0:
             return
         p, cfg = ctx.particles, self.cfg
-        near = ctx.near  # candidates lie within c_near r of a face
         smoothed = cfg.variant != "paper"  # "farfield" is "smoothed" plus the face impedance
         rho_0 = ctx.rho_initial if smoothed and ctx.rho_initial else self.rho_0
-        vel = (ctx.pair.u_avg if smoothed else p.velocity)[near]
-        eligible = (p.kind[near] != WALL) & ~ctx.doomed[near] & ~p.pending[near]
-        pos, radius, density = p.position[near], p.radius[near], ctx.pair.density[near]
-        found = [upwind_candidates(pos, vel, radius, density, eligible, face, ctx.box,
-                                   cfg.c_near, cfg.c_dens, rho_0, cfg.v_min)
-                 for face in self.faces]
-        local = np.concatenate([f[0] for f in found])  # rows of `near`
-        if len(local) == 0:
-            return
-        faces = np.concatenate([np.full(len(f[0]), face) for f, face in zip(found, self.faces)])
-        d_b = np.concatenate([f[1] for f in found])
-        u_n = np.concatenate([f[2] for f in found])
-        u = vel[local]
-        order = np.argsort(-np.linalg.norm(u, axis=1), kind="stable")  # fastest first
-        local, faces, d_b, u_n, u = local[order], faces[order], d_b[order], u_n[order], u[order]
-        rows = near[local]
-        T = p.temperature[rows]
-        r_src = radius[local]
-        r_new = radius_from_temperature(ctx.air_mass, T, self.scene.model.k)
+        vel = ctx.pair.u_avg if smoothed else p.velocity
         c_dis = self.scene.air.spacing_factor
-        traced = back_trace(pos[local], u, d_b, u_n, r_src, r_new, c_dis)
+        # A traced point lies at d_b <= -r_new of its face, so only particles closer than the
+        # largest exclusion radius to one of the faces can be within it of one.
+        obstacle_reach = 2.0 * ctx.r_max * c_dis * cfg.exclusion_factor
+        shell = scan_shell(ctx.near, p.position, vel, p.radius, ctx.pair.density, p.kind,
+                           ctx.doomed, p.pending, self.faces, ctx.box, cfg.c_near, cfg.c_dens,
+                           rho_0, cfg.v_min, obstacle_reach)
+        if len(shell.rows) == 0:
+            return
+        u = vel[shell.rows]
+        order = np.argsort(-np.linalg.norm(u, axis=1), kind="stable")  # fastest first
+        rows, faces, d_b, u_n, u = (a[order] for a in (shell.rows, shell.face, shell.d_b,
+                                                       shell.u_n, u))
+        T = p.temperature[rows]
+        r_src = p.radius[rows]
+        r_new = radius_from_temperature(ctx.air_mass, T, self.scene.model.k)
+        traced = back_trace(p.position[rows], u, d_b, u_n, r_src, r_new, c_dis)
         inside = np.zeros(len(rows), bool)
         for face in self.faces:
             sel = faces == face
@@ -108,10 +192,8 @@ class UpwindInflow(BoundaryRule):
         rows, faces, u, T, r_new, r_src, traced = (
             a[inside] for a in (rows, faces, u, T, r_new, r_src, traced))
         added = np.arange(ctx.n_start, p.n)  # pending rows made earlier this step
-        if smoothed:  # any particle: fluid, pending or wall
-            obstacles = np.concatenate([near[~ctx.doomed[near]], added])
-        else:  # pending inflow particles only (§5.3)
-            obstacles = np.concatenate([near[p.pending[near]], added])
+        # smoothed: any particle (fluid, pending or wall); paper: pending ones only (§5.3)
+        obstacles = np.concatenate([shell.close if smoothed else shell.pending, added])
         exclusion = 2.0 * r_src * c_dis * cfg.exclusion_factor
         ok = accept(traced, exclusion, rows, p.position[obstacles], obstacles, room)
         for face in self.faces:
