@@ -34,21 +34,21 @@ def test_remove_keeps_the_order_of_the_others(pattern):
 
 
 def test_permute_moves_every_field_through_growth_and_removal():
-    """`permute` swaps in a spare set of fields: every field must follow the order, and a
-    later permute, growth, removal and addition must see the permuted state."""
+    """Every field must follow the order, and a later permute, growth, removal and addition
+    must see the permuted state."""
     p = _filled(50)
     rng = np.random.default_rng(3)
     p.pending[::3] = True
     p.inflow_face[::3] = 2
     p.heat_rate[::5] = 7.0
     expected = {name: getattr(p, name).copy() for name in FIELDS}
-    for _ in range(3):  # an odd number of swaps leaves the spare set in use
+    for _ in range(3):
         order = rng.permutation(p.n)
         p.permute(order)
         expected = {name: a[order] for name, a in expected.items()}
         for name in FIELDS:
             np.testing.assert_array_equal(getattr(p, name), expected[name], err_msg=name)
-    p.add(np.ones((200, 3)))  # grows past the capacity: the spare set is rebuilt
+    p.add(np.ones((200, 3)))  # grows past the capacity
     order = rng.permutation(p.n)
     p.permute(order)
     assert np.array_equal(p.position[: 250][np.argsort(order)][:50], expected["position"])

@@ -32,25 +32,13 @@ FIELDS = {
 
 
 @njit(parallel=True, cache=True)
-def _gather_all(order, position, velocity, temperature, mass, radius, kind, id_, pending,
-                inflow_face, heat_rate, heat_target, position2, velocity2, temperature2, mass2,
-                radius2, kind2, id2, pending2, inflow_face2, heat_rate2, heat_target2):
-    """Row `i` of the second set of fields becomes row `order[i]` of the first: every field in
-    one parallel pass (`Particles.permute` then swaps the two sets)."""
-    for i in prange(len(order)):
-        k = order[i]
-        for a in range(3):
-            position2[i, a] = position[k, a]
-            velocity2[i, a] = velocity[k, a]
-        temperature2[i] = temperature[k]
-        mass2[i] = mass[k]
-        radius2[i] = radius[k]
-        kind2[i] = kind[k]
-        id2[i] = id_[k]
-        pending2[i] = pending[k]
-        inflow_face2[i] = inflow_face[k]
-        heat_rate2[i] = heat_rate[k]
-        heat_target2[i] = heat_target[k]
+def _gather(a, order, scratch):
+    """`a[:n] = a[order]` without a temporary array: gather into `scratch`, copy back."""
+    n = len(order)
+    for i in prange(n):
+        scratch[i] = a[order[i]]
+    for i in prange(n):
+        a[i] = scratch[i]
 
 
 @njit(cache=True)
@@ -117,7 +105,7 @@ class Particles:
             for name, (dtype, shape) in FIELDS.items()
         }
         self._data["inflow_face"][:] = NO_FACE
-        self._spare: dict | None = None  # a second set of fields for `permute` to gather into
+        self._buffers: dict = {}
 
     # -- access -------------------------------------------------------------------------
     @property
@@ -167,7 +155,6 @@ class Particles:
             if name == "inflow_face":
                 grown[self.n:] = NO_FACE
             self._data[name] = grown
-        self._spare = None
 
     def add(self, position, velocity=0.0, temperature=288.0, mass=0.025, radius=0.0,
             kind=AIR, pending=False, inflow_face=NO_FACE) -> slice:
@@ -201,13 +188,18 @@ class Particles:
         return k
 
     def permute(self, order: np.ndarray) -> None:
-        """Reorder live rows: row i becomes old row `order[i]` (cell sorting). The rows are
-        gathered into a spare set of fields, which then becomes the state: each field is read
-        and written once, where a gather in place reads and writes it twice."""
-        if self._spare is None:
-            self._spare = {name: np.zeros_like(a) for name, a in self._data.items()}
-        _gather_all(order, *(self._data[f] for f in FIELDS), *(self._spare[f] for f in FIELDS))
-        self._data, self._spare = self._spare, self._data
+        """Reorder live rows: row i becomes old row `order[i]` (cell sorting)."""
+        for a in self._data.values():
+            scratch = self._scratch(a)
+            _gather(a, order, scratch[: self.n])
+
+    def _scratch(self, a: np.ndarray) -> np.ndarray:
+        """A reusable buffer shaped and typed like field `a` (one per dtype and shape)."""
+        key = (a.dtype.str, a.shape[1:])
+        buf = self._buffers.get(key)
+        if buf is None or len(buf) < self.n:
+            buf = self._buffers[key] = np.empty((len(a), *a.shape[1:]), a.dtype)
+        return buf
 
     # -- checkpoints ----------------------------------------------------------------------
     def state(self) -> dict[str, np.ndarray]:
