@@ -130,7 +130,7 @@ def test_reference_step_equals_kazakami_step_stages():
     lim = step_limits(p, acc, out.stiffness[:n], R_AIR, t)
     dt, name = lim.binding()
     integrate(p.position, p.velocity, p.temperature, acc, tdot, p.kind, p.pending, n, dt, T_A,
-              p.mass, p.radius, box, ~open_face, prm.c_int, out.wall_force)
+              p.mass, p.radius, box, ~open_face, prm.c_int)
     rec = state.step()
     assert rec["dt_limit"] == name
     assert rec["dt"] == pytest.approx(dt, rel=RTOL)

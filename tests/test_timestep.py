@@ -137,10 +137,28 @@ def test_the_default_limits_together_keep_the_energy(fireball):
     assert kept < 0.12
 
 
-def test_total_force_sums_the_live_rows_only():
-    """The log's wall impulse: the sum of rows [0, n), not of the spare rows after them."""
-    from kazakami.timestep import total_force
 
-    force = np.random.default_rng(4).normal(size=(1000, 3))
-    force[700:] = 1e6  # spare rows must not count
-    np.testing.assert_allclose(total_force(force, 700), force[:700].sum(axis=0), rtol=1e-12)
+def test_the_logged_wall_impulse_is_the_gas_momentum_change():
+    """Repulsion between fluid particles cancels pair by pair, so in a closed box without
+    viscosity or buoyancy one step changes the gas's momentum by exactly what the walls gave
+    it: their neighbours' repulsion plus the wall support, which the step record logs."""
+    from kazakami.particles import WALL
+    from kazakami.scene import validate_scene
+    from kazakami.simulation import Simulation
+
+    walls = dict.fromkeys(("x-", "x+", "y-", "y+", "z-", "z+"), "wall")
+    scene = validate_scene({"domain": {"size": [3.0, 3.0, 3.0]}, "boundary": walls,
+                            "air": {"settle": "none"}, "model": {"c_vis": 0.0, "c_buo": 0.0},
+                            "scene": {"duration": 1.0}})
+    sim = Simulation(scene)
+    p = sim.particles
+    fluid = p.kind != WALL
+    rng = np.random.default_rng(5)
+    p.velocity[fluid] = rng.normal(0.0, 2.0, (int(fluid.sum()), 3))
+    p.velocity[fluid, 1] -= 3.0  # pressed onto the floor: the walls must push
+    for _ in range(3):
+        before = (p.mass[:, None] * p.velocity)[p.kind != WALL].sum(axis=0)
+        rec = sim.step()
+        after = (p.mass[:, None] * p.velocity)[p.kind != WALL].sum(axis=0)
+        assert abs(rec.wall_impulse[1]) > 1e-3  # the test sees a real push
+        np.testing.assert_allclose(after - before, rec.wall_impulse, atol=1e-9 * abs(before).max())

@@ -34,7 +34,7 @@ from .physics.particle_pass import add_ignition_heating, add_particle_terms, upd
 from .physics.terms import WEIGHTS
 from .scene.schema import Scene
 from .stability import sound_speed
-from .timestep import integrate, step_limits, total_force
+from .timestep import integrate, step_limits
 
 SMALL_RADIUS_FACTOR = 1.1  # particles up to 1.1 r_air share the fine grid
 
@@ -173,25 +173,23 @@ class Simulation:
         self._update_radii()
         self._bin_and_pair_pass()
         acc, tdot = self._particle_terms()
-        n_pass = p.n  # rows of this step's pair pass (the boundaries add and delete after it)
         limits = step_limits(p, acc, self.pair.stiffness[: p.n], self.r_air, t)
         dt, dt_limit = limits.binding()
         if self.impedance is not None:
             self.impedance.damp(p, dt)
         add_ignition_heating(p.temperature, p.heat_rate, p.heat_target, tdot, p.n, dt)
-        integrate(p.position, p.velocity, p.temperature, acc, tdot, p.kind, p.pending, p.n, dt,
-                  self.T_a, p.mass, p.radius, self.box, self.wall_face, self.scene.model.c_int,
-                  self.pair.wall_force)
+        support = integrate(p.position, p.velocity, p.temperature, acc, tdot, p.kind, p.pending,
+                            p.n, dt, self.T_a, p.mass, p.radius, self.box, self.wall_face,
+                            self.scene.model.c_int)
         complete_inflow(p, self.box)
         events = self._apply_boundaries(dt)
         self.step_index += 1
         self.time += dt
         frames = self._frames_passed()
         counts, v_max, energy = p.census()
-        impulse = [f * dt for f in total_force(self.pair.wall_force, n_pass)]
+        impulse = tuple(float((a + b) * dt) for a, b in zip(self.pair.wall_force, support))
         return StepRecord(self.step_index, self.time, dt, dt_limit, events, frames,
-                          counts=counts, v_max=v_max, kinetic_energy=energy,
-                          wall_impulse=tuple(map(float, impulse)))
+                          counts=counts, v_max=v_max, kinetic_energy=energy, wall_impulse=impulse)
 
     def _emit(self) -> None:
         for source in self.sources:

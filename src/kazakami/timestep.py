@@ -66,14 +66,17 @@ def step_limits(p, acc, stiffness, r_air: float, t) -> StepLimits:
 
 @njit(parallel=True, cache=True)
 def integrate(pos, vel, temp, acc, tdot, kind, pending, n, dt, T_a, mass, radius, box,
-              wall_face, c_int, wall_force):
+              wall_face, c_int):
     """Semi-implicit Euler for fluid; pending particles keep their velocity; walls stay.
 
     Along the normal of each face with `wall_face` (the scene's walls) a fluid particle's step ends
-    where `wall_support_step` puts it; the push that took is added to `wall_force` (force on
-    the gas, for the log). Pending inflow particles feel nothing else, but they too are kept
+    where `wall_support_step` puts it; returns the total force that took on the gas (x, y, z,
+    for the log's wall impulse). Pending inflow particles feel nothing else, but they too are kept
     out of the walls: one that the upwind rule sent in toward the floor near an edge slides
     along it."""
+    support_x = 0.0
+    support_y = 0.0
+    support_z = 0.0
     for i in prange(n):
         if kind[i] == WALL:
             continue
@@ -96,16 +99,11 @@ def integrate(pos, vel, temp, acc, tdot, kind, pending, n, dt, T_a, mass, radius
                 pos[i, axis] = plane + inward * end
                 dv = inward * (end - d_b) / dt
                 vel[i, axis] += dv
-                wall_force[i, axis] += mass[i] * dv / dt
+                if axis == 0:
+                    support_x += mass[i] * dv / dt
+                elif axis == 1:
+                    support_y += mass[i] * dv / dt
+                else:
+                    support_z += mass[i] * dv / dt
+    return support_x, support_y, support_z
 
-
-@njit(cache=True)
-def total_force(force, n):
-    """`force[:n].sum(axis=0)` as three floats: one serial pass, where numpy's reduction over
-    the rows of an (n, 3) array took 18 ms at 964,549 rows."""
-    fx = fy = fz = 0.0
-    for i in range(n):
-        fx += force[i, 0]
-        fy += force[i, 1]
-        fz += force[i, 2]
-    return fx, fy, fz
