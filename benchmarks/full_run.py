@@ -129,10 +129,10 @@ def print_report(r: dict) -> None:
           + ("; wall impulse (x, y, z) " + ", ".join(f"{v:.4g}" for v in log["wall_impulse_xyz"])
              if "wall_impulse_xyz" in log else ""))
     faces = list(log["outflow"])
-    print(f"{'per face':22}" + "".join(f"{f:>9}" for f in faces) + f"{'all':>10}")
+    print(f"{'per face':22}" + "".join(f"{f:>11}" for f in faces) + f"{'all':>12}")
     for what in ("outflow", "inflow"):
-        print(f"  {what:20}" + "".join(f"{log[what][f]:9,}" for f in faces)
-              + f"{sum(log[what].values()):10,}")
+        print(f"  {what:20}" + "".join(f"{log[what][f]:11,}" for f in faces)
+              + f"{sum(log[what].values()):12,}")
     b = r["bytes"]
     print(f"bytes in OUT          {b['total'] / harness.MIB:8.1f} MiB ("
           + ", ".join(f"{k} {v / harness.MIB:.1f}" for k, v in b.items() if k != "total") + ")")
