@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
-from kazakami.particles import FLAME
-from kazakami.physics.terms import radiation_exact
+from kazakami.particles import AIR, FLAME, WALL
+from kazakami.physics.particle_pass import update_radii
+from kazakami.physics.terms import radiation_exact, radius_from_temperature
 from kazakami.scene import validate_scene
 from kazakami.simulation import Simulation
 
@@ -113,10 +114,6 @@ def test_face_impedance_decay_solves_its_ode_for_any_step():
 
 def test_update_radii_is_eq_7_8_for_every_fluid_particle():
     """Ambient air takes a radius computed once; it must be the formula's, as for the rest."""
-    from kazakami.particles import AIR, WALL
-    from kazakami.physics.particle_pass import update_radii
-    from kazakami.physics.terms import radius_from_temperature
-
     k, m_air, T_a = 0.003, 0.025, 288.0
     temperature = np.array([T_a, T_a, 289.0, 1800.0, T_a])
     mass = np.array([m_air, 2 * m_air, m_air, m_air, m_air])  # the second: heavier, at T_a

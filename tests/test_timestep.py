@@ -137,15 +137,10 @@ def test_the_default_limits_together_keep_the_energy(fireball):
     assert kept < 0.12
 
 
-
 def test_the_logged_wall_impulse_is_the_gas_momentum_change():
     """Repulsion between fluid particles cancels pair by pair, so in a closed box without
     viscosity or buoyancy one step changes the gas's momentum by exactly what the walls gave
     it: their neighbours' repulsion plus the wall support, which the step record logs."""
-    from kazakami.particles import WALL
-    from kazakami.scene import validate_scene
-    from kazakami.simulation import Simulation
-
     walls = dict.fromkeys(("x-", "x+", "y-", "y+", "z-", "z+"), "wall")
     scene = validate_scene({"domain": {"size": [3.0, 3.0, 3.0]}, "boundary": walls,
                             "air": {"settle": "none"}, "model": {"c_vis": 0.0, "c_buo": 0.0},

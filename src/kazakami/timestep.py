@@ -99,11 +99,12 @@ def integrate(pos, vel, temp, acc, tdot, kind, pending, n, dt, T_a, mass, radius
                 pos[i, axis] = plane + inward * end
                 dv = inward * (end - d_b) / dt
                 vel[i, axis] += dv
+                push = mass[i] * dv / dt
                 if axis == 0:
-                    support_x += mass[i] * dv / dt
+                    support_x += push
                 elif axis == 1:
-                    support_y += mass[i] * dv / dt
+                    support_y += push
                 else:
-                    support_z += mass[i] * dv / dt
+                    support_z += push
     return support_x, support_y, support_z
 
