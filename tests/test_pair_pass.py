@@ -51,3 +51,24 @@ def test_binning_keeps_particles_and_ids():
     back = np.argsort(p.id)
     assert np.array_equal(p.position[back], state["position"][order])
     assert grid.start[-1] == grid.n_small and grid.cstart[-1] == p.n
+
+
+def test_pair_pass_does_not_depend_on_the_thread_count():
+    """Each pair is added to both its rows, by columns of cells that never share a row within
+    one parallel loop: one thread and two give the same bits (a race would not)."""
+    import numba
+
+    p, box = _cloud(4, n=1500)
+    open_face = np.array([1, 1, 0, 1, 1, 0], bool)
+    grid = bin_particles(p, box, 1.1 * R_AIR)
+    threads = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = pair_pass(p, grid, box, open_face, 0.8, 15.0, 0.1, 0.5, MPS)
+        one = {k: getattr(one, k)[: p.n].copy() for k in ("acc", "u_avg", "density", "tdot")}
+        numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
+        two = pair_pass(p, grid, box, open_face, 0.8, 15.0, 0.1, 0.5, MPS)
+    finally:
+        numba.set_num_threads(threads)
+    for name, expected in one.items():
+        assert np.array_equal(getattr(two, name)[: p.n], expected), name

@@ -47,10 +47,15 @@ def repulsion(c_int, w, d):
 
 
 @njit(inline="always", cache=True)
-def viscous_sum(w, du):
-    """One neighbour's contribution `w_ij (u_j - u_i)` to the viscosity (eq. 6); the pair pass
-    divides the sum by `sum_j w_ij` and multiplies by `c_vis` [choice: normalised]."""
-    return w * du
+def viscosity(c_vis, u_sum, u_i, w_real, w_all):
+    """Normalised viscosity (eq. 6, SPEC §3 [choice: normalised]), one component:
+    `c_vis sum_j w_ij (u_j - u_i) / sum_j w_ij`, from the pair sums `u_sum = sum_j w_ij u_j`
+    and `w_real = sum_j w_ij` over the real neighbours (`sum_j w_ij (u_j - u_i) = u_sum -
+    u_i w_real`); `w_all` also counts the open faces' virtual neighbours, which move with
+    `i` and so add no drag. 0 without neighbours."""
+    if w_all <= 0.0:
+        return 0.0
+    return c_vis * (u_sum - u_i * w_real) / w_all
 
 
 @njit(inline="always", cache=True)
