@@ -172,7 +172,7 @@ def reference_pair_terms(positions, velocities, temperature, radius, mass, kind,
     fz = _scatter_anti(i, j, f * dz, n)
     vi, vj = vel[i], vel[j]
     du = vj - vi
-    wdu = w[:, None] * du  # viscous_sum: w (u_j - u_i), and the opposite for j
+    wdu = w[:, None] * du  # the viscous sum of eq. 6: w (u_j - u_i), and the opposite for j
     vx = _scatter_anti(i, j, wdu[:, 0], n)
     vy = _scatter_anti(i, j, wdu[:, 1], n)
     vz = _scatter_anti(i, j, wdu[:, 2], n)
