@@ -495,17 +495,26 @@ def _stopped(status: int) -> int:
 
 def entry() -> None:
     """The `kazakami` program: `main()`, then an exit that a late signal cannot turn into a
-    traceback or another status (a second Ctrl-C often lands while Python shuts down)."""
+    traceback or another status (a second Ctrl-C often lands while Python shuts down).
+
+    A signal's Python handler runs between any two statements, so the signals are ignored
+    inside the same `try` that catches them: a `KeyboardInterrupt` that escaped here would end
+    the process by SIGINT (status -2) instead of 130."""
     import signal
 
     from .interrupts import exit_status
 
-    try:
-        status = main()
-    except KeyboardInterrupt as stop:  # landed after main's own handlers were restored
-        status = exit_status(stop)
-    for s in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(s, signal.SIG_IGN)
+    status = None
+    while True:
+        try:
+            if status is None:
+                status = main()
+            for s in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(s, signal.SIG_IGN)
+            break
+        except KeyboardInterrupt as stop:  # landed after main's own handlers were restored
+            if status is None:
+                status = exit_status(stop)
     sys.exit(status)
 
 

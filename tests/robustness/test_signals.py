@@ -43,3 +43,33 @@ def test_a_swallowed_ctrl_c_still_stops_the_run_loop():
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
+
+
+@pytest.mark.parametrize("main_result, status", [(0, 0), (KeyboardInterrupt(), 130)])
+def test_a_signal_after_the_command_cannot_change_the_exit(monkeypatch, main_result, status):
+    """A signal's handler runs between two statements: one that fires while `entry` ignores
+    the signals (after `main` restored its handlers) must not escape, which would end the
+    process by SIGINT (-2) instead of with the command's status."""
+    from kazakami import cli
+
+    def fake_main():
+        if isinstance(main_result, BaseException):
+            raise main_result
+        return main_result
+
+    calls = []
+
+    def fake_signal(signum, handler):  # the first call is interrupted, as by a pending Ctrl-C
+        calls.append(signum)
+        if len(calls) == 1:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "main", fake_main)
+    monkeypatch.setattr(signal, "signal", fake_signal)
+    try:
+        with pytest.raises(SystemExit) as exit_:
+            cli.entry()
+    except KeyboardInterrupt:
+        pytest.fail("a KeyboardInterrupt escaped entry()")
+    assert exit_.value.code == status
+    assert calls[-2:] == [signal.SIGINT, signal.SIGTERM]  # both ignored in the end
