@@ -13,29 +13,28 @@ their first explosion (as `--align explosion`).
 from __future__ import annotations
 
 import argparse
-import tomllib
 from pathlib import Path
 
 import harness
 import numpy as np
 from scipy.ndimage import binary_dilation
 
-from kazakami.io.frames import has_air, list_frames, read_frame
+from kazakami.analysis.runs import Run, read_run
+from kazakami.io.frames import has_air, read_frame
 
 DILATIONS = (0, 1, 2, 4)
 
 
-def explosion_at(run: Path) -> np.ndarray:
-    scene = tomllib.loads((run / "scene.toml").read_text())
-    return np.asarray(scene["explosion"][0]["position"], np.float64)
+def explosion_at(run: Run) -> np.ndarray:
+    return np.asarray(run.explosions[0].position, np.float64)
 
 
-def drifts(run: Path, box, origin_explosion, after: float = 0.5) -> dict[str, float]:
+def drifts(run: Run, box, origin_explosion, after: float = 0.5) -> dict[str, float]:
     """Time-averaged air velocity along x: all the air, and the air k voxels clear of flames."""
     shift = origin_explosion - explosion_at(run)
     shape = np.ceil(np.asarray(box) - 1e-9).astype(int)
     series = {"all": [], **{f"clear of flames by {k}": [] for k in DILATIONS}}
-    for path in list_frames(run):
+    for _, path in run.frames:
         frame = read_frame(path)
         if not has_air(frame) or float(frame["time"]) < after - 1e-9:
             continue
@@ -60,17 +59,15 @@ def main(argv=None) -> int:
     ap.add_argument("runs", nargs="+", type=Path,
                     help="finished run folders; the first sets the box")
     args = ap.parse_args(argv)
-    runs = " ".join(map(str, args.runs))
-    machine = harness.print_header(f"drift_away_from_flames {runs}")
-    first = args.runs[0]
-    box = np.asarray(read_frame(list_frames(first)[0])["domain_size"], np.float64)
-    origin = explosion_at(first)
+    machine = harness.print_header("drift_away_from_flames " + " ".join(map(str, args.runs)))
+    runs = [read_run(path) for path in args.runs]
+    box, origin = runs[0].domain_size, explosion_at(runs[0])
     print("| run | all the air | " + " | ".join(f"no flame within {k} voxels" for k in DILATIONS)
           + " |")
     print("|---|" + "---:|" * (1 + len(DILATIONS)))
-    for run in args.runs:
+    for path, run in zip(args.runs, runs):
         d = drifts(run, box, origin)
-        print(f"| {run} | " + " | ".join(f"{v:+.3f}" for v in d.values()) + " |")
+        print(f"| {path} | " + " | ".join(f"{v:+.3f}" for v in d.values()) + " |")
     harness.print_footer(machine)
     return 0
 

@@ -15,21 +15,15 @@ steps than Table 1 (docs/reproduction.md).
 from __future__ import annotations
 
 import argparse
-import tomllib
 from pathlib import Path
 
 import harness
 import numpy as np
 
+from kazakami.boundaries import open_faces
 from kazakami.io.frames import has_air, list_frames, read_frame
-
-FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
-
-
-def open_faces(run: Path) -> list[int]:
-    """Indices (into FACES) of the run's faces that are not walls, from its scene.toml."""
-    boundary = tomllib.loads((run / "scene.toml").read_text()).get("boundary", {})
-    return [k for k, face in enumerate(FACES) if boundary.get(face) != "wall"]
+from kazakami.scene.loader import load_scene
+from kazakami.scene.schema import FACE_NAMES
 
 
 def face_frame(frame: dict, faces: list[int]) -> dict:
@@ -70,13 +64,14 @@ def main(argv=None) -> int:
     ap.add_argument("--every", type=int, default=1, help="every n-th frame holding the air")
     args = ap.parse_args(argv)
     machine = harness.print_header(f"face_churn {args.run}")
-    faces = open_faces(args.run)
+    is_open = open_faces(load_scene(args.run / "scene.toml"))
+    faces = [k for k, face_open in enumerate(is_open) if face_open]
     frames = []
     for path in list_frames(args.run):
         with np.load(path) as z:
             if has_air(z):
                 frames.append(path)
-    print(f"{args.run}: open faces {', '.join(FACES[k] for k in faces)}")
+    print(f"{args.run}: open faces {', '.join(FACE_NAMES[k] for k in faces)}")
     print("| t (s) | rms speed within 0.5 of a face | deeper than 5 | pending | u_n | |u_t| | "
           "coast along the face, median / p90 |")
     print("|---:|---:|---:|---:|---:|---:|---:|")

@@ -234,13 +234,9 @@ def _finish(pos, vel, mass, radius, kind, pending, n, box, open_face, c_dis, c_i
     wall = np.zeros((PAIR_BLOCKS, 3))
     for b in prange(PAIR_BLOCKS):
         for i in range(b * n // PAIR_BLOCKS, (b + 1) * n // PAIR_BLOCKS):
-            if not _receives(i, kind, pending):
+            if not _receives(i, kind, pending):  # its sums stayed at the zeros of `_zero`
                 for a in range(3):
-                    acc[i, a] = 0.0
                     u_avg[i, a] = vel[i, a]
-                tdot[i] = 0.0
-                density[i] = 0.0
-                stiffness[i] = 0.0
                 continue
             vfx, vfy, vfz, vw, vK = open_face_support(pos, i, radius[i], box, open_face, c_dis,
                                                       c_int, wkind)
