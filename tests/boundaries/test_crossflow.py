@@ -48,12 +48,14 @@ def _turn(u, wind):
 @pytest.mark.slow
 @pytest.mark.parametrize("wind", [(2.0, 0.0, 0.0), (1.5, 0.0, 1.5)])
 def test_the_default_rule_keeps_a_steady_wind(wind):
-    n0, t, counts, u, inflow = _wind(UPWIND, 3.0, wind=wind)
+    n0, _, counts, u, inflow = _wind(UPWIND, 3.0, wind=wind)
     speed = float(np.hypot(wind[0], wind[2]))
-    assert np.hypot(u[0], u[2]) >= 0.7 * speed  # measured 2.17 of 2 and 2.15 of 2.12
-    assert _turn(u, wind) < 10.0  # measured 0.1 and 0.4 degrees
-    settled = t >= 1.0  # the first second fills the crystal to a wind's count (diagonal: 1.074)
-    assert (np.abs(counts[settled] / n0 - 1.0) < 0.05).all()  # measured 0.958-1.001, 0.992-1.022
+    assert np.hypot(u[0], u[2]) >= 0.7 * speed  # measured 2.02 of 2 and 2.10 of 2.12
+    assert _turn(u, wind) < 10.0  # measured 0.6 and 0.6 degrees
+    # from the first step: the farfield cap (1.05) holds the diagonal wind's first second, which
+    # fills the crystal to 1.076 under a cap of 1.1 (measured 0.959-1.043 along x, 0.986-1.050
+    # diagonally)
+    assert (np.abs(counts / n0 - 1.0) < 0.05).all()
     assert inflow[FACE_INDEX["x-"]] > inflow[FACE_INDEX["x+"]]
 
 

@@ -19,7 +19,8 @@ Variants (`[boundary.upwind] variant`):
 - `"farfield"` (default, issue 13): `"smoothed"` plus the face impedance of
   `boundaries.impedance` (the open faces answer a flow through them as the outside air would).
   Against a far-boundary reference it keeps a lateral explosion's flames and stops the box
-  drifting, where "smoothed" blows them out (docs/upwind.md).
+  drifting, where "smoothed" blows them out (docs/upwind.md). Its cap is 1.05 (a diagonal wind
+  overfills the crystal to 1.076 under 1.1).
 - `"smoothed"` (SPEC §5 [choice]): (a) the exclusion counts *any* particle (fluid, pending or
   wall), and (b) the candidate's neighbour-averaged velocity (pair pass `u_avg`) replaces `u_i`
   in the inward-speed test, the back-trace and the injected velocity, which damps the paper

@@ -183,6 +183,7 @@ SETTINGS = {
 
 SMOOTHED_EXCLUSION = 0.95  # measured: see docs/upwind.md
 SMOOTHED_CAP = 1.1  # a safety net: the rule itself held 1.03-1.07 (docs/upwind.md)
+FARFIELD_CAP = 1.05  # a diagonal wind fills the crystal to 1.076 in its first second otherwise
 FARFIELD_IMPEDANCE = 10.0  # measured against the far-boundary reference (docs/upwind.md)
 
 
@@ -195,7 +196,8 @@ class Upwind(_Table):
     v_min: NonNegative = 1.0  # ... moving inward faster than v_min
     # exclusion radius in units of 2 r c_dis; default 1 for "paper", 0.95 for the others
     exclusion: Annotated[float, Field(gt=0, le=2)] | None = None
-    # count ceiling in units of N_air_init; default 1 for "paper", 1.1 for the others
+    # count ceiling in units of N_air_init; default 1 for "paper", 1.05 for "farfield", 1.1
+    # for "smoothed"
     cap: Annotated[float, Field(ge=1, le=1.5)] | None = None
     # the outside air's resistance at the faces in units of its acoustic impedance rho c;
     # default 10 for "farfield", 0 (none) for the others (kazakami.boundaries.impedance)
@@ -217,7 +219,7 @@ class Upwind(_Table):
     def cap_factor(self) -> float:
         if self.cap is not None:
             return self.cap
-        return 1.0 if self.variant == "paper" else SMOOTHED_CAP
+        return {"paper": 1.0, "farfield": FARFIELD_CAP}.get(self.variant, SMOOTHED_CAP)
 
 
 class FixedInflow(_Table):
