@@ -115,12 +115,15 @@ def test_cap_stops_accepting():
 
 
 @pytest.mark.parametrize("variant, cap, expected", [("paper", None, 0), ("smoothed", None, 0),
-                                                     ("smoothed", 1.5, 2), ("paper", 1.25, 1)])
+                                                     ("farfield", None, 0), ("smoothed", 1.5, 2),
+                                                     ("paper", 1.25, 1)])
 def test_cap_is_a_multiple_of_the_initial_air(variant, cap, expected):
-    """`cap` N_air_init is the ceiling: 1 for the paper (§5.3), 1.1 for smoothed; here the
-    box is full (4 fluid, N_air_init = 4), so only a cap above 1.25 leaves room."""
+    """`cap` N_air_init is the ceiling: 1 for the paper (§5.3), 1.1 for smoothed, 1.05 for
+    farfield; here the box is full (4 fluid, N_air_init = 4), so only a cap from 1.25 leaves
+    room."""
     s = scene({**UPWIND, "upwind": {"variant": variant, "cap": cap}})
-    assert s.boundary.upwind.cap_factor == (cap or {"paper": 1.0, "smoothed": 1.1}[variant])
+    default = {"paper": 1.0, "smoothed": 1.1, "farfield": 1.05}[variant]
+    assert s.boundary.upwind.cap_factor == (cap or default)
     p = particles([[0.1, y, 2.0] for y in (0.5, 1.5, 2.5, 3.5)],
                   [[2.0 + y, 0, 0] for y in range(4)])
     ctx, _ = context(s, p, n_air_init=4)
