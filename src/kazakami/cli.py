@@ -515,6 +515,23 @@ def entry() -> None:
         except KeyboardInterrupt as stop:  # landed after main's own handlers were restored
             if status is None:
                 status = exit_status(stop)
+    _leave(status)
+
+
+def _leave(status: int) -> None:
+    """Exit with `status`. A stop (130, 143) leaves by `os._exit` after the exit handlers:
+    under `python -m`, CPython ends the process by SIGINT whatever the status once a Ctrl-C
+    has passed through a C-level `PyRun_*` evaluation, even one caught later
+    (docs/robustness.md)."""
+    import atexit
+
+    from .interrupts import STATUS
+
+    if status in STATUS.values():
+        atexit._run_exitfuncs()
+        for stream in (sys.stdout, sys.stderr):
+            stream.flush()
+        os._exit(status)
     sys.exit(status)
 
 

@@ -3,6 +3,7 @@ file, no traceback, and a resume that finishes."""
 
 import os
 import signal
+import sys
 import time
 
 import pytest
@@ -66,6 +67,7 @@ def test_a_signal_after_the_command_cannot_change_the_exit(monkeypatch, main_res
 
     monkeypatch.setattr(cli, "main", fake_main)
     monkeypatch.setattr(signal, "signal", fake_signal)
+    monkeypatch.setattr(cli, "_leave", sys.exit)  # in-process: not os._exit (the test below)
     try:
         with pytest.raises(SystemExit) as exit_:
             cli.entry()
@@ -73,3 +75,30 @@ def test_a_signal_after_the_command_cannot_change_the_exit(monkeypatch, main_res
         pytest.fail("a KeyboardInterrupt escaped entry()")
     assert exit_.value.code == status
     assert calls[-2:] == [signal.SIGINT, signal.SIGTERM]  # both ignored in the end
+
+
+def test_a_ctrl_c_caught_after_a_c_level_eval_still_exits_130(tmp_path):
+    """Run with `python -m` (as these tests run kazakami), CPython ends the process by SIGINT
+    (-2), whatever the exit status, once a KeyboardInterrupt has left a C-level `PyRun_*`
+    evaluation, even one caught later in Python (as a Ctrl-C inside an extension's import can
+    be): `entry` exits a stop with 130."""
+    import subprocess
+
+    script = tmp_path / "stop_after_eval.py"
+    script.write_text(
+        "import ctypes\n"
+        "from kazakami import cli\n"
+        "def fake_main():\n"
+        "    run = ctypes.pythonapi.PyRun_String\n"
+        "    run.restype = ctypes.py_object\n"
+        "    run.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.py_object, ctypes.py_object]\n"
+        "    try:\n"
+        "        run(b'raise KeyboardInterrupt', 257, {}, {})  # 257: Py_file_input\n"
+        "    except KeyboardInterrupt:\n"
+        "        return cli._stopped(130)\n"
+        "cli.main = fake_main\n"
+        "cli.entry()\n")
+    proc = subprocess.run([sys.executable, "-m", script.stem], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 130, proc.stderr
+    assert "stopped by Ctrl-C" in proc.stderr
