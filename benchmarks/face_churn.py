@@ -41,8 +41,8 @@ def face_frame(frame: dict, faces: list[int]) -> dict:
     rows = np.arange(len(pos))
     d_near = d_b[rows, nearest]
     u_n = vel[rows, axes[nearest]] * inward[nearest]
-    u_t = np.sqrt(np.maximum((vel ** 2).sum(axis=1) - u_n ** 2, 0.0))
     speed2 = (vel ** 2).sum(axis=1)
+    u_t = np.sqrt(np.maximum(speed2 - u_n ** 2, 0.0))
     gas = fluid & ~pending
     shell, deep = gas & (d_near < 0.5), gas & (d_near > 5.0)
     coast = 2.0 * frame["radius"][pending] / np.maximum(u_n[pending], 1e-9) * u_t[pending]
