@@ -135,3 +135,48 @@ def test_too_little_air_to_ignite_falls_back_to_insertion():
     source = FlameSource(sim.scene.explosion[0])
     assert source.emit(p, 1.0, sim.rng, sim.scene.model.k) == 10
     assert p.n == before + 10
+
+
+def test_a_sustained_source_emits_at_its_rate_over_its_window():
+    """Flames due by each step's start are made then: floor(count (t - start) / duration)."""
+    spec = _scene("ignite", count=500, duration=2.0, settle="none").explosion[0]
+    source = FlameSource(spec.model_copy(update={"start": 0.5}))
+    p = Simulation(_scene("ignite", count=500, settle="none")).particles
+    rng = np.random.default_rng(0)
+    for t in np.arange(0.0, 3.0, 0.037):
+        source.emit(p, t, rng, 0.003)
+        expected = int(np.floor(500 * np.clip((t - 0.5) / 2.0, 0.0, 1.0) + 1e-9))
+        assert source.emitted == expected == np.count_nonzero(p.kind == FLAME)
+    assert source.emitted == 500
+
+
+def _jet_scene(drive):
+    return validate_scene({
+        "domain": {"size": [4.0, 3.0, 4.0]}, "boundary": OPEN_FLOOR,
+        "air": {"settle": "none"}, "model": {"c_buo": 0.0},
+        "explosion": [{"position": [2.0, 1.2, 2.0], "radius": 0.8, "count": 20,
+                       "start": 0.1, "duration": 0.2, "drive": drive,
+                       "velocity": [3.0, 0.0, -1.0]}]})
+
+
+@pytest.mark.parametrize("drive", ["flames", "jet"])
+def test_a_jet_drives_all_the_gas_of_its_ball_while_it_emits(drive):
+    sim = Simulation(_jet_scene(drive))
+    p = sim.particles
+    rng = np.random.default_rng(0)
+    centre, v = np.array([2.0, 1.2, 2.0]), np.array([3.0, 0.0, -1.0])
+    fluid = p.kind != WALL
+    p.pending[np.flatnonzero(fluid)[::7]] = True  # pending inflow is never driven
+    for t, active in ((0.05, False), (0.2, True), (0.35, False)):
+        p.velocity[:] = 0.0
+        sim.sources[0].emit(p, t, rng, sim.scene.model.k)
+        inside = np.linalg.norm(p.position - centre, axis=1) <= 0.8
+        driven = inside & (p.kind != WALL) & ~p.pending
+        moving = np.any(p.velocity != 0.0, axis=1)
+        flames = p.kind == FLAME
+        if drive == "jet" and active:
+            assert np.count_nonzero(driven & (p.kind == AIR)) > 10  # the air too, not only flames
+            np.testing.assert_array_equal(p.velocity[driven], np.tile(v, (driven.sum(), 1)))
+            assert not np.any(moving & ~driven)
+        else:  # only the flames made by this call move
+            assert not np.any(moving & ~flames)

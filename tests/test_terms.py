@@ -123,3 +123,16 @@ def test_update_radii_is_eq_7_8_for_every_fluid_particle():
     expected = radius_from_temperature(mass, temperature, k)
     np.testing.assert_allclose(radius[:4], expected[:4], rtol=1e-15)
     assert radius[4] == -1.0  # walls keep theirs
+
+
+def test_radiation_with_the_current_maximum_cools_the_hottest_at_c_rad():
+    """`[model] t_max = "current"`: the hottest particle is its own T_max, so eq. 12 gives it
+    dT/dt = -c_rad exactly: a lone flame cools linearly, T0 - c_rad t, down to T_a + 1."""
+    sim = _lone_particle(c_buo=0.0, t_max="current")
+    T_a, c_rad = 288.0, 1000.0
+    while sim.time < 1.8 - 1e-12:
+        sim.step()
+        T = sim.particles.temperature[0]
+        if 1800.0 - c_rad * sim.time > T_a + 1.0:
+            assert pytest.approx(1800.0 - c_rad * sim.time, abs=1e-6) == T
+    assert T_a <= sim.particles.temperature[0] < T_a + 1.0  # then slow, and never below T_a

@@ -14,7 +14,11 @@ initial velocity and a mode (`[[explosion]] mode`):
   several times its kinetic energy, so the emission is a blast (docs/model.md measures it).
 
 Either way a flame gets the source's velocity, mass and (in the end) temperature, and exactly
-`count` flames are made: those due by the start of each step are made then. Emission is seeded
+`count` flames are made: those due by the start of each step are made then. With `drive =
+"jet"` the source also sets the velocity of all the gas inside its ball (air and flames, not
+pending inflow) to its own at the start of every step of its window: a nozzle that feeds the
+flow with momentum for as long as the source lasts, where a flame's own velocity is spent
+within a second on the air it pushes (docs/reproduction.md, Fig. 9). Emission is seeded
 through the simulation's random generator, so the same scene and seed give the same run.
 """
 
@@ -25,7 +29,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .particles import AIR, FLAME, Particles
+from .particles import AIR, FLAME, WALL, Particles
 from .physics.terms import radius_from_temperature
 
 
@@ -40,6 +44,22 @@ def _squared_distances(pos, kind, pending, n, centre, out):
             out[i] = dx * dx + dy * dy + dz * dz
         else:
             out[i] = np.inf
+
+
+@njit(parallel=True, cache=True)
+def _set_velocity_in_ball(pos, vel, kind, pending, n, centre, radius, velocity):
+    """`vel = velocity` for the non-pending fluid rows within `radius` of `centre`."""
+    r2 = radius * radius
+    for i in prange(n):
+        if kind[i] == WALL or pending[i]:
+            continue
+        dx = pos[i, 0] - centre[0]
+        dy = pos[i, 1] - centre[1]
+        dz = pos[i, 2] - centre[2]
+        if dx * dx + dy * dy + dz * dz <= r2:
+            vel[i, 0] = velocity[0]
+            vel[i, 1] = velocity[1]
+            vel[i, 2] = velocity[2]
 
 
 def nearest_air(p: Particles, centre, m: int) -> np.ndarray:
@@ -67,8 +87,24 @@ class FlameSource:
         frac = min(max((time - s.start) / s.duration, 0.0), 1.0)
         return min(s.count, int(math.floor(s.count * frac + 1e-9)))
 
+    def active(self, time: float) -> bool:
+        """Whether `time` lies in the emission window [start, start + duration]."""
+        s = self.spec
+        return s.start <= time <= s.start + s.duration
+
     def emit(self, p: Particles, time: float, rng: np.random.Generator, k: float) -> int:
-        """Make the flames due by `time` (by the source's mode); returns how many."""
+        """Make the flames due by `time` (by the source's mode), then drive the ball's gas if
+        the source is a jet; returns how many flames were made."""
+        m = self._make_flames(p, time, rng, k)
+        if self.spec.drive == "jet" and self.active(time):
+            s = self.spec
+            _set_velocity_in_ball(p.position, p.velocity, p.kind, p.pending, p.n,
+                                  np.asarray(s.position, np.float64), s.radius,
+                                  np.asarray(s.velocity, np.float64))
+        return m
+
+    def _make_flames(self, p: Particles, time: float, rng: np.random.Generator,
+                     k: float) -> int:
         m = self.due(time) - self.emitted
         if m <= 0:
             return 0

@@ -205,8 +205,17 @@ class Simulation:
         p, m = self.particles, self.scene.model
         acc, tdot = self.pair.acc[: p.n], self.pair.tdot[: p.n]
         add_particle_terms(p.temperature, p.kind, p.pending, p.n, acc, tdot, m.c_buo,
-                           m.gravity, self.T_a, m.c_rad, self.T_max)
+                           m.gravity, self.T_a, m.c_rad, self._radiation_t_max())
         return acc, tdot
+
+    def _radiation_t_max(self) -> float:
+        """Eq. 12's `T_max` by `[model] t_max`: the hottest source, or the hottest particle now
+        (walls and pending inflow sit at `T_a`); kept above `T_a` so that eq. 12 is defined."""
+        if self.scene.model.t_max == "source":
+            return self.T_max
+        p = self.particles
+        hottest = float(p.temperature[: p.n].max()) if p.n else self.T_a
+        return max(hottest, self.T_a + 1.0)
 
     def _apply_boundaries(self, dt: float) -> StepEvents:
         a, p = self.scene.air, self.particles

@@ -35,6 +35,8 @@ def _one_error(capsys) -> str:
     ("explosion.count=5", "explosion is a list"),
     ("scene[0]=1", "scene is not a list"),
     ("explosion[3].count=5", "no entry [3]"),
+    ("explosion[0].drive=nozzle", "explosion[0].drive"),
+    ("model.t_max=hottest", "model.t_max"),
 ])
 def test_a_bad_set_names_the_flag_and_the_key(tmp_path, capsys, override, key):
     out = tmp_path / "out"

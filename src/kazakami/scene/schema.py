@@ -123,6 +123,10 @@ class Model(_Table):
     c_rad: NonNegative = 1000.0  # radiation (eq. 12)
     gravity: NonNegative = 9.8
     weight: Literal["linear", "mps"] = "linear"  # [choice] eq. 5 is lost
+    # [choice] eq. 12's T_max, "the maximum temperature in the simulation": the hottest
+    # source's temperature, a constant ("source"), or the hottest fluid particle of each step
+    # ("current": the hottest flame always cools at c_rad, so flames fade once sources stop)
+    t_max: Literal["source", "current"] = "source"
 
 
 class Time(_Table):
@@ -281,6 +285,10 @@ class Explosion(_Table):
     temperature: Positive = 1800.0
     mass: Positive = 0.025
     velocity: Vec3 = (0.0, 0.0, 0.0)
+    # who gets `velocity`: the new flames only ("flames"), or also, at every step while the
+    # source emits, all the gas inside its ball, air and flames alike ("jet": a nozzle that
+    # keeps pushing, so that the flow is fed for as long as the source lasts)
+    drive: Literal["flames", "jet"] = "flames"
 
 
 class Output(_Table):
