@@ -41,8 +41,30 @@ VARIANTS = {
     "jet8-u15-current": [*JET, f"{E}duration=8", f"{E}velocity=[15.0, 0.0, 0.0]",
                          'model.t_max="current"'],
     "jet8-r3-current": [*JET, f"{E}duration=8", f"{E}radius=3.0", 'model.t_max="current"'],
+    "jet8-r3-u11-current": [*JET, f"{E}duration=8", f"{E}radius=3.0",
+                            f"{E}velocity=[11.0, 0.0, 0.0]", 'model.t_max="current"'],
+    "jet8-r3-u11": [*JET, f"{E}duration=8", f"{E}radius=3.0", f"{E}velocity=[11.0, 0.0, 0.0]"],
+    "insert-jet8-r3-u11-current": [*JET, f'{E}mode="insert"', f"{E}duration=8",
+                                   f"{E}radius=3.0", f"{E}velocity=[11.0, 0.0, 0.0]",
+                                   'model.t_max="current"'],
     "insert9-u25-current": [f'{E}mode="insert"', f"{E}duration=9",
                             f"{E}velocity=[25.0, 0.0, 0.0]", 'model.t_max="current"'],
+}
+
+#: The two readings of the model that the paper's garbled equations leave open (a study only;
+#: the defaults keep SPEC §3): the viscosity without the division by the particle mass
+#: (a relaxation at c_vis = 0.1 per second instead of c_vis / m = 4), and every term as an
+#: acceleration instead of a force / m (c_int and c_vis times m_air: sound speed 1.8, not 11.5).
+#: Both are a scaling of the constants, applied before `--resolution` scales them.
+NO_MASS_VISCOSITY = ["model.c_vis=0.0025"]
+AS_ACCELERATIONS = ["model.c_vis=0.0025", "model.c_int=0.375"]
+VARIANTS |= {
+    "puff-vis": NO_MASS_VISCOSITY,
+    "jet8-vis-current": [*VARIANTS["jet8-current"], *NO_MASS_VISCOSITY],
+    "insert8-vis-current": [f'{E}mode="insert"', f"{E}duration=8", 'model.t_max="current"',
+                            *NO_MASS_VISCOSITY],
+    "puff-accel": AS_ACCELERATIONS,
+    "jet8-accel-current": [*VARIANTS["jet8-current"], *AS_ACCELERATIONS],
 }
 
 
