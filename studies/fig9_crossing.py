@@ -8,7 +8,8 @@ sits at fig9a's source, (8, 3, 9.95)) and its (a) region (0 <= x < 49.8, y < 19.
 - the flame front, the 90th percentile of every flame's x, at the paper's frames;
 - the visible share: flames hotter than 700 K (where the default colour ramp starts to glow)
   inside the (a) region, over all the flames the scene's sources emit;
-- when the front first passes x = 49.8, and the longest stall before then (or before the end):
+- when the front first passes x = 49.8, and when the head (the 99th percentile) does;
+- the longest stall of the front before it passes (or before the end):
   the longest span over which the front's running maximum rose by less than STALL_RISE;
 - the flames' mean temperature and x-velocity at the last frame.
 
@@ -58,7 +59,7 @@ def measure(run_dir: Path) -> dict:
     run = read_run(run_dir, allow_unfinished=True)
     shift = FIG9A_SOURCE - np.asarray(run.explosions[0].position)
     emitted = sum(e.count for e in run.explosions)
-    times, fronts, visible = [], [], []
+    times, fronts, heads, visible = [], [], [], []
     last = {}
     for number, path in run.frames:
         f = read_fields(path, ["position", "kind", "temperature", "velocity", "time"])
@@ -67,6 +68,7 @@ def measure(run_dir: Path) -> dict:
         temp = f["temperature"][flames]
         times.append(float(f["time"]))
         fronts.append(float(np.percentile(pos[:, 0], 90)) if len(pos) else np.nan)
+        heads.append(float(np.percentile(pos[:, 0], 99)) if len(pos) else np.nan)
         visible.append(np.count_nonzero(in_region_a(pos) & (temp > VISIBLE_K)) / emitted)
         last = {"frame": number, "T": float(temp.mean()) if len(temp) else np.nan,
                 "vx": float(f["velocity"][flames][:, 0].mean()) if len(temp) else np.nan}
@@ -74,10 +76,12 @@ def measure(run_dir: Path) -> dict:
     numbers = np.array([n for n, _ in run.frames])
     crossed = np.flatnonzero(fronts >= FIG9A_SIZE[0])
     t_cross = float(times[crossed[0]]) if len(crossed) else None
+    head_crossed = np.flatnonzero(np.array(heads) >= FIG9A_SIZE[0])
+    t_head = float(times[head_crossed[0]]) if len(head_crossed) else None
     end = crossed[0] + 1 if len(crossed) else np.count_nonzero(np.isfinite(fronts))
     return {
         "run": run.label, "numbers": numbers, "front": fronts, "visible": visible,
-        "t_cross": t_cross, "stall": longest_stall(times[:end], fronts[:end]),
+        "t_cross": t_cross, "t_head": t_head, "stall": longest_stall(times[:end], fronts[:end]),
         "last": last, "steps": run.steps,
     }
 
@@ -88,9 +92,9 @@ def row(m: dict, frames) -> str:
         at = np.flatnonzero(m["numbers"] == k)
         cells.append(f"{m['front'][at[0]]:.1f} / {100 * m['visible'][at[0]]:.0f}%"
                      if len(at) else "–")
-    cross = f"{m['t_cross']:.1f} s" if m["t_cross"] is not None else "no"
+    cross, head = (f"{m[k]:.1f} s" if m[k] is not None else "no" for k in ("t_cross", "t_head"))
     last = m["last"]
-    return (f"| {m['run']} | " + " | ".join(cells) + f" | {cross} | {m['stall']:.1f} s | "
+    return (f"| {m['run']} | " + " | ".join(cells) + f" | {cross} | {head} | {m['stall']:.1f} s | "
             f"{last['T']:.0f} K, {last['vx']:+.2f} | {m['steps']} |")
 
 
@@ -101,8 +105,8 @@ def main(argv=None) -> None:
     args = ap.parse_args(argv)
     frames = [int(k) for k in args.frames.split(",")]
     print("| run | " + " | ".join(f"frame {k}: front / visible" for k in frames)
-          + " | front past 49.8 | longest stall | last frame: flame T, v_x | steps |")
-    print("|---|" + "---|" * (len(frames) + 4))
+          + " | front past 49.8 | head (p99) past 49.8 | longest stall | last frame: flame T, v_x | steps |")
+    print("|---|" + "---|" * (len(frames) + 5))
     for run_dir in args.runs:
         print(row(measure(run_dir), frames), flush=True)
 

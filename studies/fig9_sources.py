@@ -47,6 +47,20 @@ VARIANTS = {
     "insert-jet8-r3-u11-current": [*JET, f'{E}mode="insert"', f"{E}duration=8",
                                    f"{E}radius=3.0", f"{E}velocity=[11.0, 0.0, 0.0]",
                                    'model.t_max="current"'],
+    "ignite8-u20-current": [f"{E}duration=8", f"{E}velocity=[20.0, 0.0, 0.0]",
+                            'model.t_max="current"'],
+    "insert8-u20-current": [f'{E}mode="insert"', f"{E}duration=8",
+                            f"{E}velocity=[20.0, 0.0, 0.0]", 'model.t_max="current"'],
+    "ignite8-u25-current": [f"{E}duration=8", f"{E}velocity=[25.0, 0.0, 0.0]",
+                            'model.t_max="current"'],
+    "insert8-u25-current": [f'{E}mode="insert"', f"{E}duration=8",
+                            f"{E}velocity=[25.0, 0.0, 0.0]", 'model.t_max="current"'],
+    "insert-jet8-r3-u20-current": [*JET, f'{E}mode="insert"', f"{E}duration=8",
+                                   f"{E}radius=3.0", f"{E}velocity=[20.0, 0.0, 0.0]",
+                                   'model.t_max="current"'],
+    "insert-jet8-r3-u15-current": [*JET, f'{E}mode="insert"', f"{E}duration=8",
+                                   f"{E}radius=3.0", f"{E}velocity=[15.0, 0.0, 0.0]",
+                                   'model.t_max="current"'],
     "insert9-u25-current": [f'{E}mode="insert"', f"{E}duration=9",
                             f"{E}velocity=[25.0, 0.0, 0.0]", 'model.t_max="current"'],
 }
@@ -64,7 +78,16 @@ VARIANTS |= {
     "insert8-vis-current": [f'{E}mode="insert"', f"{E}duration=8", 'model.t_max="current"',
                             *NO_MASS_VISCOSITY],
     "puff-accel": AS_ACCELERATIONS,
+    "ignite5-accel-current": [f"{E}duration=5", 'model.t_max="current"', *AS_ACCELERATIONS],
+    "ignite8-accel-current": [f"{E}duration=8", 'model.t_max="current"', *AS_ACCELERATIONS],
     "jet8-accel-current": [*VARIANTS["jet8-current"], *AS_ACCELERATIONS],
+}
+
+#: Controls on the closest choice: constants that should change little.
+VARIANTS |= {
+    f"insert8-u25-current-{name}": [*VARIANTS["insert8-u25-current"], override]
+    for name, override in (("cvis0.2", "model.c_vis=0.2"), ("ccon1", "model.c_con=1.0"),
+                           ("mps", 'model.weight="mps"'))
 }
 
 
