@@ -455,6 +455,8 @@ def build_parser() -> argparse.ArgumentParser:
         register(sub)
     from .analysis.commands import register as register_compare
     register_compare(sub)
+    from .blender.commands import register as register_blender
+    register_blender(sub)
     return parser
 
 

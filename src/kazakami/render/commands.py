@@ -47,6 +47,7 @@ examples:
   kazakami render runs/blast --camera oblique --hot-air --no-movie
   kazakami render runs/blast --dask 4      frames as tasks on 4 local Dask workers
   kazakami render runs/blast --scheduler tcp://10.0.0.5:8786   (docs/cluster.md)
+  kazakami render runs/blast --engine cycles --samples 64   Blender's Cycles
 """
 
 SHEET_HELP = """\
@@ -136,6 +137,14 @@ def run_render(args) -> int:
         settings = _settings_for(args, info.settings)
         check_image(args.width or settings.width, args.height or settings.height,
                     "--width/--height: one image")
+        if args.engine == "cycles":  # through Blender (kazakami/blender/cycles.py)
+            from ..blender.commands import run_cycles
+
+            return run_cycles(args, settings, executor)
+        if args.samples is not None or args.blender is not None:
+            flag = "--samples" if args.samples is not None else "--blender"
+            raise RenderError(f"{flag} applies to --engine cycles; the default engine is "
+                              "kazakami's own (builtin)")
         paths = render_run(
             args.out,
             settings=settings,
@@ -229,6 +238,29 @@ def _look_options(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _samples(text: str) -> int:
+    if not text.strip().isdigit() or not 1 <= int(text) <= 65536:
+        raise argparse.ArgumentTypeError(f"{text!r} samples; valid: a whole number, 1 to 65536")
+    return int(text)
+
+
+def _engine_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("engine (docs/export.md: Cycles through Blender)")
+    g.add_argument(
+        "--engine", choices=("builtin", "cycles"), default="builtin",
+        help="builtin (default): kazakami's own ray marcher; cycles: Blender's Cycles on the "
+             "run's VDB export (exported first when missing)",
+    )
+    g.add_argument(
+        "--samples", type=_samples, metavar="N", help="Cycles samples per pixel (default 32)"
+    )
+    g.add_argument(
+        "--blender", metavar="PATH",
+        help="the Blender for --engine cycles: a blender program or a Python with bpy "
+             "(default: $KAZAKAMI_BLENDER, blender on PATH, .venv-blender/bin/python)",
+    )
+
+
 def register(subparsers) -> None:
     """Add the ``render`` and ``sheet`` subcommands to an argparse subparsers object."""
     from ..executor import add_executor_args
@@ -258,6 +290,7 @@ def register(subparsers) -> None:
         help="keep PNGs that are newer than their frame file (for re-running during a simulation)",
     )
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar or summary")
+    _engine_options(p)
     add_executor_args(p, jobs=False)
     p.set_defaults(func=run_render)
 
