@@ -119,6 +119,7 @@ def _import_volume(run: RunFolder, root, density_scale: float, emission_scale: f
     shader.inputs["Blackbody Intensity"].default_value = (
         float(run.render.get("emission", blender_volume.BLACKBODY)) * emission_scale)
     if motion_blur:
+        obj.data.grids.load()  # the grid's name is checked against the loaded file's grids
         obj.data.velocity_grid = "velocity"
         obj.data.velocity_unit = "SECOND"  # kazakami's velocities are per simulated second
     _child(obj, root)
