@@ -235,17 +235,33 @@ def test_cycles_shows_no_fire_where_the_run_has_none(cycles_run, frames):
     assert before[flame].mean() < fire[flame].mean() - 40
 
 
-def test_cycles_frames_as_tasks_of_an_executor_match_a_single_process(fire_run, cycles_run,
-                                                                       blender_python,
-                                                                       tmp_path):
+def test_cycles_frames_as_tasks_of_an_executor_with_an_export_with_gaps(fire_run, frames,
+                                                                        blender_python,
+                                                                        tmp_path):
     run = tmp_path / "fire"
-    shutil.copytree(fire_run, run)
-    pngs = render_run_cycles(run, Blender(Path(blender_python), True), frames="1:3",
-                             width=48, height=27, samples=2, movie=False, progress=False,
+    shutil.copytree(fire_run, run, ignore=shutil.ignore_patterns("export"))
+    pngs = render_run_cycles(run, Blender(Path(blender_python), True), frames="2,4",
+                             width=96, height=54, samples=2, movie=False, progress=False,
                              executor=LocalPool(2))
-    assert [p.name for p in pngs] == ["frame_000001.png", "frame_000002.png"]
-    assert all(iio.imread(p).shape[:2] == (27, 48) for p in pngs)
+    assert [p.name for p in pngs] == ["frame_000002.png", "frame_000004.png"]
+    assert sorted(p.name for p in (run / "export").iterdir()) == ["fire_0002.vdb",
+                                                                  "fire_0004.vdb"]
     assert not (run / "render" / ".blender-addon").exists()  # the workers' copy is removed
+    pictures = [_luminance(iio.imread(p)) for p in pngs]
+    assert pictures[0].shape == (54, 96)
+    for number, picture in zip((2, 4), pictures):  # each frame shows its own file's fire
+        flame, background = _flame_and_background(_builtin(run, frames[number], 96, 54))
+        assert picture[flame].mean() > picture[background].mean() + 20
+    assert np.abs(pictures[0] - pictures[1]).mean() > 1  # not one file shown twice
+
+
+def test_the_blender_venv_of_the_current_folder_is_found(blender_python, monkeypatch):
+    if blender_python.parent.parent.name != ".venv-blender":
+        pytest.skip("KAZAKAMI_BLENDER_PYTHON names another Python")
+    monkeypatch.delenv(locate.ENV, raising=False)
+    monkeypatch.setenv("PATH", "/nonexistent")  # no blender on PATH
+    monkeypatch.chdir(blender_python.parents[2])
+    assert locate.find_blender() == Blender(Path.cwd() / locate.VENV_PYTHON, True)
 
 
 # ----------------------------------------------------------------------------- errors

@@ -111,6 +111,7 @@ def _import_volume(run: RunFolder, root, density_scale: float, emission_scale: f
     obj.name = f"{run.name} fire"
     # every frame number up to the last one is inside the sequence, also when the export
     # started later or skipped frames (a frame without a file shows nothing)
+    obj.data.is_sequence = True  # Blender makes no sequence of files with gaps between them
     obj.data.frame_duration = max(run.volumes) + 1
     material = blender_volume.fire_material(obj)
     shader = next(n for n in material.node_tree.nodes if n.type == "PRINCIPLED_VOLUME")
