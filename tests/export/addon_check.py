@@ -37,7 +37,9 @@ result["scene"] = {"frame_start": scene.frame_start, "frame_end": scene.frame_en
                    "fps": scene.render.fps, "fps_base": scene.render.fps_base,
                    "resolution": [scene.render.resolution_x, scene.render.resolution_y],
                    "motion_blur": scene.render.use_motion_blur,
-                   "engine": scene.render.engine}
+                   "engine": scene.render.engine,
+                   "view_transform": scene.view_settings.view_transform,
+                   "volume_biased": scene.cycles.volume_biased}
 
 volume = next(o for o in bpy.data.objects if o.type == "VOLUME")
 nodes = volume.data.materials[0].node_tree.nodes

@@ -13,9 +13,7 @@ import sys
 import zipfile
 from pathlib import Path
 
-import imageio.v2 as imageio
 import imageio.v3 as iio
-import numba
 import numpy as np
 import pytest
 
@@ -47,12 +45,7 @@ def fire_run(tmp_path_factory) -> Path:
         "domain.size=[4, 3, 4]", "explosion[0].count=150", "explosion[0].position=[1.2, 1, 2]",
         "explosion[0].radius=0.6", "explosion[0].duration=0.2", "explosion[0].mode='insert'",
     ])
-    threads = numba.get_num_threads()
-    numba.set_num_threads(1)  # a few hundred particles: threads cost more than they save
-    try:
-        kazakami.run(Simulation(scene), out, progress=False)
-    finally:
-        numba.set_num_threads(threads)
+    kazakami.run(Simulation(scene), out, progress=False)
     for fmt in ("vdb", "usd"):
         export_run(out, fmt, progress=False)
     return out
@@ -117,7 +110,8 @@ def test_the_import_takes_the_runs_frame_range_and_rate(seen, frames):
     assert (scene["frame_start"], scene["frame_end"]) == (min(frames), max(frames))
     assert scene["fps"] / scene["fps_base"] == pytest.approx(FPS)
     assert scene["resolution"] == [640, 360]  # the run's [render] width and height
-    assert scene["engine"] == "CYCLES"
+    assert scene["engine"] == "CYCLES" and scene["volume_biased"]  # docs/export.md, Findings
+    assert scene["view_transform"] == "Standard"  # the [render] colours as they are
 
 
 def test_the_volume_has_the_fire_material_and_stands_z_up(seen, frames):
@@ -180,14 +174,6 @@ def _builtin(run, frame, width=160, height=90):
     return render_frame(frame, settings, frame["domain_size"])
 
 
-def _movie_frames(path):
-    reader = imageio.get_reader(str(path))
-    try:
-        return [np.asarray(f) for f in reader]
-    finally:
-        reader.close()
-
-
 @pytest.fixture(scope="module")
 def cycles_run(fire_run, blender_python, tmp_path_factory):
     """A copy of the run without its exports, rendered by the command of the docs."""
@@ -208,7 +194,7 @@ def test_cycles_writes_two_pngs_and_a_movie_with_a_progress_bar(cycles_run):
     assert sorted(p.name for p in (run / "export").iterdir()) == ["fire_0000.vdb",
                                                                   "fire_0001.vdb"]
     assert not list((run / "render").glob(".*")) and not list((run / "render").glob("*tmp*"))
-    movie = _movie_frames(run / "movie.mp4")
+    movie = list(iio.imiter(run / "movie.mp4"))
     assert len(movie) == 2 and movie[1].shape == (90, 160, 3)
     assert np.abs(movie[1].astype(int) - iio.imread(pngs[1])[..., :3].astype(int)).mean() < 8
     assert "cycles fire" in done.stderr and "2/2" in done.stderr

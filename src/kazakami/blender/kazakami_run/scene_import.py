@@ -14,7 +14,14 @@ from pathlib import Path
 import bpy
 from mathutils import Matrix, Vector
 
-from .run_folder import EXPORT_COMMAND, RunFolder, camera_pose, camera_settings, read_run_folder
+from .run_folder import (
+    EXPORT_COMMAND,
+    RunFolder,
+    RunFolderError,
+    camera_pose,
+    camera_settings,
+    read_run_folder,
+)
 from .vendor import blender_volume
 
 Y_UP_TO_Z_UP = (math.pi / 2, 0.0, 0.0)
@@ -50,14 +57,15 @@ def import_run(path, *, volume: bool = True, points: bool = False, density_scale
     USD flames (`points`) of `path/export`, frame range, fps and resolution, a camera, a sun
     and the ground. `pose`: the camera (`run_folder.camera_pose`), default the run's
     `[render]` camera. Raises `RunFolderError` when the exports asked for are missing."""
+    if not (volume or points):
+        raise RunFolderError("Load: choose the fire volume (VDB), the flames as points (USD) "
+                             "or both")
     run = read_run_folder(path)
     if volume and not run.volumes:
         raise run.missing_exports(f"VDB files ({run.name}_NNNN.vdb)", EXPORT_COMMAND)
     if points and run.points is None:
         raise run.missing_exports(f"USD points ({run.name}.usdc)",
                                   EXPORT_COMMAND.replace("vdb", "usd"))
-    if not (volume or points):
-        raise run.missing_exports("export chosen", EXPORT_COMMAND)
     scene = bpy.context.scene
     root = bpy.data.objects.new(f"kazakami {run.name}", None)
     scene.collection.objects.link(root)
