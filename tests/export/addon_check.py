@@ -77,6 +77,17 @@ result["camera"] = None if camera is None else {
 }
 result["lights"] = [o.data.type for o in bpy.data.objects if o.type == "LIGHT"]
 
+# the flames alone, rendered: they glow orange (a blackbody), not grey (an unlit default)
+for obj in list(bpy.data.objects):  # factory settings would disable the add-on too
+    bpy.data.objects.remove(obj)
+bpy.ops.import_scene.kazakami_run(directory=config["run"], load={"POINTS"})
+scene = bpy.context.scene
+scene.frame_set(config["points_frame"])
+scene.cycles.samples, scene.cycles.device = 2, "CPU"
+scene.render.resolution_x, scene.render.resolution_y = 96, 54
+scene.render.filepath = config["points_png"]
+bpy.ops.render.render(write_still=True)
+
 bpy.ops.preferences.addon_disable(module=next(a for a in result["addons"]
                                               if a.endswith("kazakami_run")))
 result["unregistered"] = not hasattr(bpy.types, "IMPORT_SCENE_OT_kazakami_run")

@@ -72,7 +72,8 @@ def seen(fire_run, frames, blender_python, tmp_path_factory):
     shutil.copytree(fire_run, bare, ignore=shutil.ignore_patterns("export"))
     with_flames = [n for n, f in frames.items() if np.any(f["kind"] == 1)]
     config = {"zip": str(zip_path), "run": str(fire_run), "bare_run": str(bare),
-              "frames": sorted(frames), "points_frame": with_flames[-1]}
+              "frames": sorted(frames), "points_frame": with_flames[-1],
+              "points_png": str(work / "points.png")}
     (work / "config.json").write_text(json.dumps(config))
     # the extension is installed into a user folder of the test's own, not the user's
     env = {**os.environ, "BLENDER_USER_RESOURCES": str(work / "blender-user")}
@@ -134,6 +135,14 @@ def test_the_usd_flames_are_points_at_their_z_up_positions(seen, frames):
     got = np.array(result["points"]["world"])
     assert result["points"]["name"].startswith("flames") and got.shape == want.shape
     np.testing.assert_allclose(np.sort(got, axis=0), np.sort(want, axis=0), atol=1e-4)
+
+
+def test_the_usd_flames_glow_with_their_temperature(seen):
+    _, config, _ = seen
+    image = iio.imread(config["points_png"])[..., :3].astype(float)
+    hottest = image[_luminance(image) >= np.percentile(_luminance(image), 99)]
+    red, blue = hottest[:, 0].mean(), hottest[:, 2].mean()
+    assert red > 200 and red > blue + 80  # a hot blackbody: orange-white, not grey
 
 
 def test_the_camera_is_kazakamis_render_camera(seen, fire_run, frames):

@@ -29,6 +29,9 @@ SUN_STRENGTH = 2.0  # lights the ground; the fire's black soot scatters nothing
 GROUND_EXTENT = 50.0  # the ground plane reaches this many box sizes around the box
 HOT = (600.0, 1800.0)  # K: the points glow from nothing at 600 K to full at 1800 K (the ramp's)
 POINT_EMISSION = 5.0
+# Cycles' Attribute node reads "temperature" as its own volume temperature, which points lack
+# (the points rendered black): the material reads a copy under another name
+SHADED_TEMPERATURE = "flame_temperature"
 
 
 @dataclass
@@ -147,19 +150,42 @@ def _import_points(run: RunFolder, root, emission_scale: float):
         obj.scale = (1.0, 1.0, 1.0)
         _child(obj, root)
     if flames is not None:
-        flames.data.materials.append(_glow_material(emission_scale))
+        _copy_attribute(flames, "temperature", SHADED_TEMPERATURE)
+        # on the object, not its data: the Mesh Sequence Cache modifier that reads each frame
+        # replaces the data, materials and all
+        flames.data.materials.append(None)
+        flames.material_slots[0].link = "OBJECT"
+        flames.material_slots[0].material = _glow_material(emission_scale)
     return flames
 
 
+def _copy_attribute(obj, name: str, copy: str) -> None:
+    """A Geometry Nodes modifier on `obj` that stores point attribute `name` as `copy`."""
+    tree = bpy.data.node_groups.new(f"kazakami {copy}", "GeometryNodeTree")
+    tree.interface.new_socket("Geometry", in_out="INPUT", socket_type="NodeSocketGeometry")
+    tree.interface.new_socket("Geometry", in_out="OUTPUT", socket_type="NodeSocketGeometry")
+    given, result = tree.nodes.new("NodeGroupInput"), tree.nodes.new("NodeGroupOutput")
+    read = tree.nodes.new("GeometryNodeInputNamedAttribute")
+    read.data_type = "FLOAT"
+    read.inputs["Name"].default_value = name
+    store = tree.nodes.new("GeometryNodeStoreNamedAttribute")
+    store.data_type, store.domain = "FLOAT", "POINT"
+    store.inputs["Name"].default_value = copy
+    tree.links.new(given.outputs[0], store.inputs["Geometry"])
+    tree.links.new(read.outputs["Attribute"], store.inputs["Value"])
+    tree.links.new(store.outputs["Geometry"], result.inputs[0])
+    obj.modifiers.new(f"kazakami {copy}", "NODES").node_group = tree
+
+
 def _glow_material(emission_scale: float):
-    """Points that glow with the blackbody colour of their `temperature`, brighter the hotter."""
+    """Points that glow with the blackbody colour of their temperature, brighter the hotter."""
     mat = bpy.data.materials.new("kazakami flames")
     nodes, links = mat.node_tree.nodes, mat.node_tree.links
     for node in [n for n in nodes if n.type == "BSDF_PRINCIPLED"]:
         nodes.remove(node)
     attribute = nodes.new("ShaderNodeAttribute")
     attribute.attribute_type = "GEOMETRY"
-    attribute.attribute_name = "temperature"
+    attribute.attribute_name = SHADED_TEMPERATURE
     blackbody = nodes.new("ShaderNodeBlackbody")
     strength = nodes.new("ShaderNodeMapRange")
     strength.inputs["From Min"].default_value, strength.inputs["From Max"].default_value = HOT
