@@ -149,6 +149,8 @@ def _import_points(run: RunFolder, root, emission_scale: float):
         obj.rotation_euler = (0.0, 0.0, 0.0)
         obj.scale = (1.0, 1.0, 1.0)
         _child(obj, root)
+        # the air of an `--air` export fills the box: kept, but hidden until asked for
+        obj.hide_render = obj.hide_viewport = obj is not flames
     if flames is not None:
         _copy_attribute(flames, "temperature", SHADED_TEMPERATURE)
         # on the object, not its data: the Mesh Sequence Cache modifier that reads each frame
