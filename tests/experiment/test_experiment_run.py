@@ -122,8 +122,9 @@ from kazakami.simulation import Simulation
 def compiled():
     found = {}
     for info in pkgutil.walk_packages(kazakami.__path__, "kazakami."):
-        if info.name.startswith("kazakami.export.blender"):
-            continue  # scripts for Blender's own Python (they import bpy)
+        if info.name.startswith(("kazakami.export.blender", "kazakami.blender.kazakami_run",
+                                 "kazakami.blender.cycles_frames")):
+            continue  # scripts and the add-on for Blender's own Python (they import bpy)
         for name, f in vars(importlib.import_module(info.name)).items():
             if isinstance(f, CPUDispatcher) and f.__module__ == info.name:
                 found[f"{info.name}.{name}"] = len(f.signatures)
