@@ -83,9 +83,10 @@ VARIANTS |= {
     "jet8-accel-current": [*VARIANTS["jet8-current"], *AS_ACCELERATIONS],
 }
 
-#: Controls on the closest choice: constants that should change little.
+#: Controls on the chosen source (the built-in scenes' since 385c26a): constants that should
+#: change little.
 VARIANTS |= {
-    f"insert8-u25-current-{name}": [*VARIANTS["insert8-u25-current"], override]
+    f"insert-jet8-r3-u20-current-{name}": [*VARIANTS["insert-jet8-r3-u20-current"], override]
     for name, override in (("cvis0.2", "model.c_vis=0.2"), ("ccon1", "model.c_con=1.0"),
                            ("mps", 'model.weight="mps"'))
 }
