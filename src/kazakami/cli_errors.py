@@ -21,18 +21,20 @@ class BadInput(ValueError):
 
 
 def _bad_input_types() -> tuple[type, ...]:
+    # imported here, not at the top: the CLI imports this module first, before it knows which
+    # command (and so which subsystems, numba and dask among them) it will load
     from .analysis.errors import AnalysisError
     from .executor import ExecutorError
     from .experiment.execute import ExperimentError
     from .experiment.sweep import SweepError
     from .io.checkpoint import CheckpointUnreadable
+    from .io.errors import RunFolderError
     from .io.output_folder import OutputFolderError
-    from .render.frames import RenderError
     from .scene import SceneError
     from .size_guard import TooLarge
 
     return (BadInput, SceneError, OutputFolderError, CheckpointUnreadable, TooLarge,
-            RenderError, AnalysisError, ExperimentError, ExecutorError, SweepError)
+            RunFolderError, AnalysisError, ExperimentError, ExecutorError, SweepError)
 
 
 def error(message: str, status: int) -> int:
@@ -44,7 +46,7 @@ def error(message: str, status: int) -> int:
 
 def answer(exc: Exception) -> int:
     """Print `exc` as `kazakami: error: ...` and return its exit status."""
-    from .scene import SceneError
+    from .scene import SceneError  # lazy for start-up time, as in `_bad_input_types`
     from .stability import Unstable
 
     if os.environ.get("KAZAKAMI_TRACEBACK"):

@@ -9,10 +9,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .scene.schema import FACE_NAMES, Scene
+from .faces import FACE_NAMES
+
+if TYPE_CHECKING:  # the scene is read, never built, here
+    from .scene.schema import Scene
+
 
 
 def air_radius(mass: float, temperature: float, k: float) -> float:

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import tomli_w
 
+from .faces import FACE_NAMES
 from .interrupts import graceful_stop
 from .io.atomic import atomic_open
 from .io.checkpoint import (
@@ -33,7 +34,7 @@ from .io.frames import FrameLayout, frame_path, write_frame
 from .io.output_folder import OutputFolderError, claim, holds_run
 from .io.steplog import StepLog
 from .progress import progress_bar
-from .scene.schema import FACE_NAMES
+from .scene.loader import load_scene
 from .simulation import SettleSummary, Simulation
 from .stability import StabilityCheck, Unstable
 
@@ -113,8 +114,6 @@ def resume_simulation(out, progress: bool = True, check=None):
     """Continue the run in `out` from its newest readable checkpoint, after checking that
     `scene.toml` is the scene it was written with and that its earlier frames are there;
     `check(scene)` may refuse it too (the size guards). Returns (sim, summary)."""
-    from .scene.loader import load_scene
-
     out = Path(out)
     with claim(out, resume=True):
         if not (out / "scene.toml").exists() or not list_checkpoints(out):

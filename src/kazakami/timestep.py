@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from .faces import axis_of, inward, plane_of
 from .particles import WALL
 from .physics.terms import wall_support_step
 
@@ -90,14 +91,14 @@ def integrate(pos, vel, temp, acc, tdot, kind, pending, n, dt, T_a, mass, radius
         for face in range(6):
             if not wall_face[face]:
                 continue
-            axis = face // 2
-            inward = 1.0 if face % 2 == 0 else -1.0
-            plane = 0.0 if face % 2 == 0 else box[axis]
-            d_b = inward * (pos[i, axis] - plane)
+            axis = axis_of(face)
+            normal = inward(face)
+            plane = plane_of(face, box)
+            d_b = normal * (pos[i, axis] - plane)
             end = wall_support_step(d_b, radius[i], k)
             if end != d_b:
-                pos[i, axis] = plane + inward * end
-                dv = inward * (end - d_b) / dt
+                pos[i, axis] = plane + normal * end
+                dv = normal * (end - d_b) / dt
                 vel[i, axis] += dv
                 push = mass[i] * dv / dt
                 if axis == 0:

@@ -11,7 +11,7 @@ import pytest
 from kazakami.export.source import open_run
 from kazakami.export.vdb import DENSITY_FLOOR, flame_fields
 from kazakami.io.frames import list_frames, read_frame
-from kazakami.render.frames import read_run
+from kazakami.io.run_reader import read_run
 
 
 def _frames(run_dir):

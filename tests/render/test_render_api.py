@@ -7,6 +7,7 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
+from kazakami.io.frame_selection import parse_frames, select_frames
 from kazakami.render import (
     RenderError,
     RenderSettings,
@@ -15,7 +16,6 @@ from kazakami.render import (
     read_run,
     render_run,
 )
-from kazakami.render.selection import parse_frames, select_frames
 
 
 def test_render_run_returns_the_pngs_and_writes_the_movie(tiny_run):

@@ -124,7 +124,7 @@ def test_hot_air_option_shows_hot_air_only_when_enabled():
 
 
 def test_camera_views_frame_the_domain():
-    from kazakami.render.settings import CameraSettings
+    from kazakami.scene.render_settings import CameraSettings
 
     L = np.array([50.0, 20.0, 20.0])
     corners = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], float) * L

@@ -3,7 +3,7 @@
 import numpy as np
 
 from kazakami.render import render_frame
-from kazakami.render.settings import CameraSettings, RenderSettings
+from kazakami.scene.render_settings import CameraSettings, RenderSettings
 
 BOX = [20.0, 8.0, 10.0]
 

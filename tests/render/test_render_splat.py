@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from kazakami.render.colormap import ramp_lut
-from kazakami.render.settings import RenderSettings
 from kazakami.render.splat import MARGIN, make_grid, particle_weights, shade, smooth, splat
+from kazakami.scene.render_settings import RenderSettings
 
 
 def _particles(n, L, seed=0, outside=0):

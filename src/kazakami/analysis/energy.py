@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..faces import signed_distance
 from ..particles import WALL
 
 
@@ -41,8 +42,7 @@ def potential_energy(particles, box, wall_face, c_int: float) -> float:
     fluid = kind != WALL
     rf = r[fluid]
     for face in np.flatnonzero(wall_face):
-        axis = face // 2
-        d_b = pos[fluid, axis] if face % 2 == 0 else box[axis] - pos[fluid, axis]
+        d_b = signed_distance(pos[fluid], face, box)
         close = d_b < rf
         g = np.maximum(d_b[close], 1e-12 * rf[close])
         energy += float(np.sum(c_int * (rf[close] * np.log(rf[close] / g) - rf[close] + g)))

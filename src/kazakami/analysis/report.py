@@ -22,6 +22,8 @@ import numpy as np
 from matplotlib import colormaps
 from matplotlib.figure import Figure
 
+from ..io.errors import RunFolderError
+from ..io.frame_selection import parse_frames, select_frames
 from .compare import Comparison, write_csv, write_json
 from .errors import AnalysisError
 
@@ -99,15 +101,12 @@ def write_plots(result: Comparison, out_dir: Path) -> list[Path]:
 def sheet_frame_numbers(result: Comparison, spec: str | None = None) -> list[int]:
     """Frames of the contact sheet: ``spec`` (``--frames`` syntax) picked among the frames
     of any run, or by default ~5 evenly spaced frames that all runs have."""
-    from ..render.frames import RenderError
-    from ..render.selection import parse_frames, select_frames
-
     have = [{int(n) for n in r.series.frame} for r in result.runs]
     union = sorted(set().union(*have))
     if spec is not None:
         try:
             numbers = select_frames(parse_frames(spec), union, require_listed=False)
-        except RenderError as exc:
+        except RunFolderError as exc:
             raise AnalysisError(str(exc).replace("--frames", "--sheet-frames")) from None
         if not set(numbers) & set(union):
             raise AnalysisError(f"--sheet-frames {spec!r} selects none of the runs' frames")
@@ -119,7 +118,7 @@ def sheet_frame_numbers(result: Comparison, spec: str | None = None) -> list[int
 
 def write_sheet(result: Comparison, out_dir: Path, frames: list[int],
                 progress: bool = False) -> Path:
-    from ..render.sheet import contact_sheet
+    from ..render.sheet import contact_sheet  # lazy: the renderer loads only for a sheet
 
     labels = [r.label + (" (ref)" if r.is_reference else "") for r in result.runs]
     return contact_sheet([r.path for r in result.runs], frames, output=Path(out_dir) / SHEET,
@@ -249,11 +248,10 @@ def write_report(result: Comparison, out_dir, sheets: bool = True, *,
     write_csv(result, out / "metrics.csv")
     notes, sheet = [], None
     if sheets:
-        from ..render.frames import RenderError
 
         try:
             sheet = write_sheet(result, out, frames, progress=progress)
-        except (RenderError, OSError, ValueError) as exc:  # keep the metrics all the same
+        except (RunFolderError, OSError, ValueError) as exc:  # keep the metrics all the same
             notes.append(f"contact sheet failed: {type(exc).__name__}: {exc}")
     if sheet is None:
         (out / SHEET).unlink(missing_ok=True)  # a stale sheet of an earlier report

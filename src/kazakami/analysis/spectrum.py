@@ -20,6 +20,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import eigsh
 from scipy.spatial import cKDTree
 
+from ..faces import axis_of, signed_distance
 from ..particles import WALL
 
 
@@ -86,8 +87,8 @@ def stiffness_hessian(sim) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
     for face, is_open in enumerate(sim.open_face):
         if not is_open:
             continue
-        axis = face // 2
-        d_b = pos[:, axis] if face % 2 == 0 else sim.box[axis] - pos[:, axis]
+        axis = axis_of(face)
+        d_b = signed_distance(pos, face, sim.box)
         on = moving & (2.0 * rad * c_dis + np.maximum(d_b, 0.0) < 2.0 * rad)
         spring = model.c_int / (2.0 * rad[on])
         K[on] += spring

@@ -14,9 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..faces import inward_normal, place_at_distance
 from .base import BoundaryRule, StepContext
 from .exclusion import clearest_try
-from .faces import inward_normal, place_at_distance
 
 
 class FixedInflow(BoundaryRule):

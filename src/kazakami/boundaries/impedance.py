@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from ..faces import axis_of, distance_to_face
 from ..particles import WALL
 from ..physics.terms import face_impedance_decay
 
@@ -36,8 +37,8 @@ def damp_at_faces(position, velocity, temperature, kind, pending, n, box, faces,
         for f in range(6):
             if not faces[f] or (free_rise and f == TOP and temperature[p] > T_a):
                 continue
-            a = f // 2
-            d_b = position[p, a] if f % 2 == 0 else box[a] - position[p, a]
+            a = axis_of(f)
+            d_b = distance_to_face(position[p, a], f, box)
             if d_b >= spacing:
                 continue
             velocity[p, a] = u_far[a] + face_impedance_decay(velocity[p, a] - u_far[a], d_b,

@@ -7,18 +7,19 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..faces import axis_of, distance_to_face
 from .base import WALL, BoundaryRule, StepContext
 
 
 @njit(cache=True)
 def _leaving(position, radius, kind, pending, doomed, rows, box, face):
-    axis = face // 2
+    axis = axis_of(face)
     out = np.zeros(len(rows), np.bool_)
     for k in range(len(rows)):
         i = rows[k]
         if kind[i] == WALL or pending[i] or doomed[i]:
             continue
-        d_b = position[i, axis] if face % 2 == 0 else box[axis] - position[i, axis]
+        d_b = distance_to_face(position[i, axis], face, box)
         out[k] = d_b < -radius[i]
     return out
 

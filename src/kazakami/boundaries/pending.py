@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..faces import signed_distances
 from ..particles import NO_FACE, Particles
 
 
@@ -18,10 +19,7 @@ def complete_inflow(p: Particles, box) -> int:
     if len(rows) == 0:
         return 0
     face = p.inflow_face[rows].astype(np.int64)
-    axis = face // 2
-    x = p.position[rows, axis]
-    d_b = np.where(face % 2 == 0, x, np.asarray(box)[axis] - x)
-    done = rows[d_b > p.radius[rows]]
+    done = rows[signed_distances(p.position[rows], face, box) > p.radius[rows]]
     p.pending[done] = False
     p.inflow_face[done] = NO_FACE
     return len(done)

@@ -9,9 +9,9 @@ re-enters as air (`T_a`, `m_air`) **[choice: T reset]**; air keeps its temperatu
 
 from __future__ import annotations
 
+from ..faces import opposite, place_at_distance
 from ..physics.terms import radius_from_temperature
 from .base import FLAME, BoundaryRule, StepContext
-from .faces import opposite, place_at_distance
 from .outflow import leaving
 
 

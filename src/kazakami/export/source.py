@@ -9,12 +9,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..io.errors import RunFolderError
 from ..io.frames import has_air
+from ..io.run_reader import load_frame, read_run, resolve_frames
 from ..particles import AIR, FLAME
 from ..progress import progress_bar
-from ..render.frames import RenderError, load_frame, read_run
-from ..render.run import resolve_frames
-from ..render.settings import RenderSettings
+from ..scene.render_settings import RenderSettings
 from .errors import ExportError
 
 FIELDS = ("position", "velocity", "temperature", "radius", "kind", "id")
@@ -62,7 +62,7 @@ class RunFrames:
         """Frame `number`: its flames, and its air when asked for (pending inflow left out)."""
         try:
             frame = load_frame(self.frames[number])
-        except RenderError as exc:
+        except RunFolderError as exc:
             raise ExportError(str(exc)) from None
         missing = [k for k in FIELDS if k not in frame]
         if missing:
@@ -101,6 +101,6 @@ def open_run(run, frames=None, air: bool = False) -> RunFrames:
     try:
         info = read_run(run)
         chosen = resolve_frames(run, frames)
-    except RenderError as exc:
+    except RunFolderError as exc:
         raise ExportError(str(exc)) from None
     return RunFrames(Path(run), info.name, info.fps, info.settings, chosen, air)

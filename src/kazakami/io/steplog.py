@@ -5,7 +5,7 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
-from ..scene.schema import FACE_NAMES
+from ..faces import FACE_NAMES
 
 COLUMNS = (
     ["step", "time", "dt", "dt_limit", "wall_time", "n_air", "n_flame", "n_wall", "n_pending"]

@@ -12,6 +12,8 @@ import math
 
 from numba import njit
 
+from ..faces import axis_of, distance_to_face, is_lower
+
 LINEAR, MPS = 0, 1
 WEIGHTS = {"linear": LINEAR, "mps": MPS}
 
@@ -81,9 +83,9 @@ def open_face_support(pos, i, r, box, open_face, c_dis, c_int, wkind):
     for face in range(6):
         if not open_face[face]:
             continue
-        axis = face // 2
-        lower = face % 2 == 0
-        d_b = pos[i, axis] if lower else box[axis] - pos[i, axis]
+        axis = axis_of(face)
+        lower = is_lower(face)
+        d_b = distance_to_face(pos[i, axis], face, box)
         d = 2.0 * r * c_dis + max(d_b, 0.0)
         w = weight(d, R, wkind)
         if w <= 0.0:

@@ -19,11 +19,12 @@ Public API:
   contact_sheet(run_dirs, frames, output, ...) -> Path
 """
 
+from ..io.run_reader import list_frames, load_frame, read_run
+from ..scene.render_settings import CameraSettings, RenderSettings
+from .errors import RenderError
 from .frame import render_frame
-from .frames import RenderError, list_frames, load_frame, read_run
 from .movie import write_movie
 from .run import render_run
-from .settings import CameraSettings, RenderSettings
 from .sheet import contact_sheet
 
 __all__ = [

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .settings import CameraSettings
+from ..scene.render_settings import CameraSettings
 
 # (azimuth, elevation) in degrees of the direction from the target toward the
 # eye for the automatic views; azimuth 0 = the z- side, 90 = the x- side.

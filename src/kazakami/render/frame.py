@@ -7,12 +7,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..io.run_reader import load_frame
+from ..scene.render_settings import RenderSettings
 from .backdrop import get_backdrop
 from .camera import make_camera
 from .colormap import ramp_lut, tone_map
-from .frames import RenderError, load_frame
+from .errors import RenderError
 from .raymarch import BLOCK, march
-from .settings import RenderSettings
 from .splat import MARGIN, make_grid, particle_block, particle_weights, shade, smooth, splat
 
 

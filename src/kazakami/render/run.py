@@ -7,13 +7,14 @@ from pathlib import Path
 import imageio.v3 as iio
 from pydantic import ValidationError
 
+from ..executor import Interrupted, Task
 from ..io.atomic import atomic_open
+from ..io.run_reader import load_frame, one_line, read_run, resolve_frames
 from ..progress import progress_bar
+from ..scene.render_settings import RenderSettings
+from .errors import RenderError
 from .frame import render_frame
-from .frames import RenderError, list_frames, load_frame, one_line, read_run
 from .movie import write_movie
-from .selection import parse_frames, select_frames
-from .settings import RenderSettings
 
 
 def override(settings: RenderSettings, **updates) -> RenderSettings:
@@ -32,23 +33,6 @@ def override(settings: RenderSettings, **updates) -> RenderSettings:
         return RenderSettings.model_validate(data)
     except ValidationError as exc:
         raise RenderError(f"bad render settings: {one_line(exc)}") from None
-
-
-def resolve_frames(run_dir, frames) -> dict[int, Path]:
-    """Existing frames of a run picked by ``frames`` (None = all, a spec
-    string like ``"0:100:2"``, or an iterable of frame numbers)."""
-    available = list_frames(run_dir)
-    if not available:
-        raise RenderError(f"no frame files (frame_NNNNNN.npz) in {Path(run_dir) / 'frames'}")
-    if frames is None:
-        return available
-    items = parse_frames(frames) if isinstance(frames, str) else [int(f) for f in frames]
-    chosen = select_frames(items, available)
-    if not chosen:
-        raise RenderError(
-            f"--frames {frames!r} matches none of the frames in {Path(run_dir) / 'frames'}"
-        )
-    return {n: available[n] for n in chosen}
 
 
 def _write_png(path: Path, img) -> None:
@@ -78,7 +62,7 @@ def render_run(
 
     ``settings`` default to the ``[render]`` table of ``out_dir/scene.toml``;
     ``width`` / ``height`` override them.  ``frames``: None (all present),
-    a spec string (see :mod:`kazakami.render.selection`) or frame numbers.
+    a spec string (see :mod:`kazakami.io.frame_selection`) or frame numbers.
     Writes ``out_dir/render/frame_NNNNNN.png`` for each frame and, if
     ``movie``, ``out_dir/movie.mp4`` from those frames in order.
     ``skip_existing`` keeps PNGs newer than their frame file (handy while a
@@ -118,7 +102,6 @@ def render_run(
 
 
 def _render_on(executor, todo, settings, rdir: Path, progress: bool) -> None:
-    from ..executor import Interrupted, Task
 
     render_png(*todo[0], settings)  # here first: the kernels compiled into numba's cache
     tasks = [Task(png.stem, render_png, (src.absolute(), png.absolute(), settings))

@@ -12,13 +12,14 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
+from ..io.frame_selection import parse_frames, select_frames
+from ..io.run_reader import list_frames, load_frame, read_run
 from ..progress import progress_bar
+from ..scene.render_settings import RenderSettings
 from ..size_guard import check_image, check_memory
+from .errors import RenderError
 from .frame import render_frame
-from .frames import RenderError, list_frames, load_frame, read_run
 from .run import override
-from .selection import parse_frames, select_frames
-from .settings import RenderSettings
 
 _PAPER = (255, 255, 255)
 _INK = (20, 20, 20)

@@ -19,12 +19,11 @@ from pydantic import (
     model_validator,
 )
 
+from ..faces import FACE_NAMES, PARTNER
 from ..numbers import STRICT_NUMBERS, check_number
-from ..render.settings import RenderSettings
+from .render_settings import RenderSettings
 
 SCHEMA_VERSION = 1
-FACE_NAMES = ("x-", "x+", "y-", "y+", "z-", "z+")
-PARTNER = {"x-": "x+", "x+": "x-", "y-": "y+", "y+": "y-", "z-": "z+", "z+": "z-"}
 
 
 def _vec3(value):

@@ -16,18 +16,23 @@ from __future__ import annotations
 import time
 import warnings
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..faces import FACE_NAMES
 from ..lattice import Lattice, lattice_for
 from ..neighbors import bin_particles
 from ..particles import AIR, WALL, Particles
 from ..physics.pair_pass import pair_pass
 from ..physics.terms import WEIGHTS
-from ..scene.schema import FACE_NAMES, Scene
+from ..progress import progress_bar
 from . import cache as _cache
 from .engine import FireParams, Relaxer
 from .packing import start_positions
+
+if TYPE_CHECKING:  # the scene is read, never built, here
+    from ..scene.schema import Scene
 
 #: Bump when the algorithm changes what it returns for the same inputs (invalidates caches).
 ALGORITHM_VERSION = 2  # 2: the wall support acts in the settle
@@ -199,8 +204,6 @@ def _progress_bar(enabled: bool, n: int):
     """A callable for `Relaxer.relax` that drives a tqdm bar, or None."""
     if not enabled:
         return None
-    from ..progress import progress_bar
-
     bar = progress_bar(desc=f"settle {n:,} air", unit="eval", mininterval=0.5)
 
     class _Bar:

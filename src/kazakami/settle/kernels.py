@@ -19,6 +19,7 @@ import math
 
 from numba import njit, prange
 
+from ..faces import axis_of, distance_to_face, inward
 from ..physics.terms import open_face_support, repulsion, wall_push, weight
 
 BLOCK = 4096  # rows per partial sum
@@ -98,11 +99,8 @@ def _acceleration(pos, i, nbr, cnt, R, c_int, c_dis, wkind, box, open_face, wall
     vfx, vfy, vfz, _, _ = open_face_support(pos, i, r, box, open_face, c_dis, c_int, wkind)
     for face in range(6):  # the wall support (its energy is part of what FIRE minimises)
         if wall_face[face]:
-            axis = face // 2
-            if face % 2 == 0:
-                push = wall_push(pos[i, axis], r, c_int)
-            else:
-                push = -wall_push(box[axis] - pos[i, axis], r, c_int)
+            axis = axis_of(face)
+            push = inward(face) * wall_push(distance_to_face(pos[i, axis], face, box), r, c_int)
             if axis == 0:
                 vfx += push
             elif axis == 1:
@@ -199,8 +197,7 @@ def fire_step(x, v, acc, alive, n, dt, restart, keep_v, mix_a, max_step, x_ref, 
             dmax = max(dmax, d2)
             for face in range(6):
                 if open_face[face]:
-                    axis = face // 2
-                    d_b = x[i, axis] if face % 2 == 0 else box[axis] - x[i, axis]
+                    d_b = distance_to_face(x[i, axis_of(face)], face, box)
                     if d_b < -r:
                         gone += 1.0
                         alive[i] = 0

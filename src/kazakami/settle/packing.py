@@ -26,7 +26,7 @@ disordered packing (14,256 against 14,953 in the crossflow box of
 limit, with particles out to `d_b = -r`), and a wind through the box needs the count at that
 limit: the gas is pressed against the downstream face until it leaks, so if the upwind rule may
 only refill to the crystal's count, the gas thins upstream and the wind dies. Measured in that
-box (8 x 5 x 8, u = (2, 0, 0), 3 s; `python benchmarks/wind_start.py --cap 1.0`): with the
+box (8 x 5 x 8, u = (2, 0, 0), 3 s; `python studies/wind_start.py --cap 1.0`): with the
 paper's cap (`N_air_init`) the crystal's core wind ended at -0.32 (26 injections on the upstream
 face x-, 3,571 on x+); the disordered packing's wind died too when its cap was lowered 2% or 4%
 below its own count (0.58 and 0.06). So the smoothed upwind variant may fill the box above

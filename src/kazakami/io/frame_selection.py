@@ -9,7 +9,7 @@ positions in the list of files.
 
 from __future__ import annotations
 
-from .frames import RenderError
+from .errors import RunFolderError
 
 Item = int | tuple[int | None, int | None, int]
 
@@ -17,15 +17,15 @@ Item = int | tuple[int | None, int | None, int]
 def parse_frames(spec: str) -> list[Item]:
     """``"0:10,15,20:40:5"`` -> ``[(0, 10, 1), 15, (20, 40, 5)]``.
 
-    Raises :class:`RenderError` naming the offending item.
+    Raises :class:`RunFolderError` naming the offending item.
     """
     if spec is None or not str(spec).strip():
-        raise RenderError("empty --frames specification")
+        raise RunFolderError("empty --frames specification")
     items: list[Item] = []
     for raw in str(spec).split(","):
         part = raw.strip()
         if not part:
-            raise RenderError(f"bad --frames {spec!r}: empty item")
+            raise RunFolderError(f"bad --frames {spec!r}: empty item")
         try:
             if ":" in part:
                 bits = part.split(":")
@@ -43,7 +43,7 @@ def parse_frames(spec: str) -> list[Item]:
                     raise ValueError
                 items.append(n)
         except ValueError:
-            raise RenderError(
+            raise RunFolderError(
                 f"bad --frames {spec!r}: {part!r} is not a frame number N or a range A:B[:S] "
                 "(non-negative integers, B excluded)"
             ) from None
@@ -54,7 +54,7 @@ def select_frames(items: list[Item], available, require_listed: bool = True) -> 
     """Frame numbers picked by ``items`` among ``available`` (sorted, unique).
 
     Ranges pick only existing frames.  A single number that does not exist
-    raises :class:`RenderError` when ``require_listed``, else it is kept.
+    raises :class:`RunFolderError` when ``require_listed``, else it is kept.
     """
     avail = sorted({int(a) for a in available})
     have = set(avail)
@@ -69,6 +69,6 @@ def select_frames(items: list[Item], available, require_listed: bool = True) -> 
         else:
             if it not in have and require_listed:
                 span = f"{avail[0]}..{avail[-1]}" if avail else "none"
-                raise RenderError(f"frame {it} not found (frames present: {span})")
+                raise RunFolderError(f"frame {it} not found (frames present: {span})")
             chosen.add(it)
     return sorted(chosen)

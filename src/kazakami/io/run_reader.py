@@ -1,4 +1,5 @@
-"""Reading a run folder: frame files, the scene file and its ``[render]`` table.
+"""Reading a run folder: frame files, the scene file and its ``[render]`` table (what the
+renderer and the exporters read; writing them is `io.frames` and `runner`).
 
 Layout::
 
@@ -17,17 +18,12 @@ from pathlib import Path
 import numpy as np
 from pydantic import ValidationError
 
-from .settings import RenderSettings
+from ..scene.render_settings import RenderSettings
+from .errors import RunFolderError
+from .frame_selection import parse_frames, select_frames
 
 FRAME_RE = re.compile(r"^frame_(\d{6})\.npz$")
 FRAME_KEYS = ("position", "temperature", "radius", "kind", "domain_size")
-
-
-class RenderError(Exception):
-    """Bad input for the renderer (missing folder, no frames, bad settings...).
-
-    The CLI prints the message and exits with status 2.
-    """
 
 
 @dataclass
@@ -46,10 +42,10 @@ def list_frames(run_dir) -> dict[int, Path]:
     """
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
-        raise RenderError(f"run folder not found: {run_dir}")
+        raise RunFolderError(f"run folder not found: {run_dir}")
     fdir = run_dir / "frames"
     if not fdir.is_dir():
-        raise RenderError(f"no frames folder in {run_dir} (expected {fdir})")
+        raise RunFolderError(f"no frames folder in {run_dir} (expected {fdir})")
     out = {}
     for p in fdir.iterdir():
         m = FRAME_RE.match(p.name)
@@ -66,10 +62,10 @@ def load_frame(path) -> dict:
         with np.load(path, allow_pickle=False) as z:
             data = {k: z[k] for k in z.files}
     except Exception as exc:  # truncated file, not an npz, ...
-        raise RenderError(f"cannot read frame file {path}: {exc}") from exc
+        raise RunFolderError(f"cannot read frame file {path}: {exc}") from exc
     missing = [k for k in FRAME_KEYS if k not in data]
     if missing:
-        raise RenderError(f"frame file {path} lacks {', '.join(missing)}")
+        raise RunFolderError(f"frame file {path} lacks {', '.join(missing)}")
     return data
 
 
@@ -83,25 +79,42 @@ def read_run(run_dir) -> RunInfo:
     """Read ``scene.toml`` (optional) of a run: name, fps and render settings."""
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
-        raise RenderError(f"run folder not found: {run_dir}")
+        raise RunFolderError(f"run folder not found: {run_dir}")
     scene_file = run_dir / "scene.toml"
     doc = {}
     if scene_file.is_file():
         try:
             doc = tomllib.loads(scene_file.read_text())
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-            raise RenderError(f"cannot parse {scene_file}: {exc}") from exc
+            raise RunFolderError(f"cannot parse {scene_file}: {exc}") from exc
     scene = doc.get("scene", {}) if isinstance(doc.get("scene", {}), dict) else {}
     try:
         settings = RenderSettings.model_validate(doc.get("render", {}))
     except ValidationError as exc:
-        raise RenderError(f"bad [render] table in {scene_file}: {one_line(exc)}") from exc
+        raise RunFolderError(f"bad [render] table in {scene_file}: {one_line(exc)}") from exc
     fps = settings.fps or scene.get("fps") or 30.0
     try:
         fps = float(fps)
         if not 0 < fps < math.inf:
             raise ValueError
     except (TypeError, ValueError):
-        raise RenderError(f"bad [scene] fps in {scene_file}: {scene.get('fps')!r}") from None
+        raise RunFolderError(f"bad [scene] fps in {scene_file}: {scene.get('fps')!r}") from None
     name = str(scene.get("name") or run_dir.resolve().name)
     return RunInfo(run_dir, name, fps, settings)
+
+
+def resolve_frames(run_dir, frames) -> dict[int, Path]:
+    """Existing frames of a run picked by ``frames`` (None = all, a spec
+    string like ``"0:100:2"``, or an iterable of frame numbers)."""
+    available = list_frames(run_dir)
+    if not available:
+        raise RunFolderError(f"no frame files (frame_NNNNNN.npz) in {Path(run_dir) / 'frames'}")
+    if frames is None:
+        return available
+    items = parse_frames(frames) if isinstance(frames, str) else [int(f) for f in frames]
+    chosen = select_frames(items, available)
+    if not chosen:
+        raise RunFolderError(
+            f"--frames {frames!r} matches none of the frames in {Path(run_dir) / 'frames'}"
+        )
+    return {n: available[n] for n in chosen}
