@@ -1,17 +1,22 @@
 """The simulation: initial state and the time step as a recipe of named stages (running it into
 an output folder is `kazakami.runner`'s).
 
-One step (DESIGN "One step, as a recipe"):
-1. emit      explosion sources add the flames due by now (§6)
-2. radii     `r` from `T` (§3, eq. 7–8)
-3. bin       sort particles into cell order (both grids of `kazakami.neighbors`)
-4. pair pass repulsion, viscosity, conduction, density, stiffness, averaged velocity (§3)
-5. particle  buoyancy and radiation, no neighbours (eq. 10, 12)
-6. dt        the four limits of SPEC §3 (frames fall between steps: `frame_particles`)
-7. integrate the face impedance of the "farfield" upwind rule, exactly over dt
-             (`boundaries.impedance`); igniting flames heat up; semi-implicit Euler with the
-             wall support taken implicitly; pending inflow particles coast and complete (§4.4)
-8. boundary  each rule in order: wall safety, outflow / periodic, fixed inflow, upwind (§4, §5)
+One step (DESIGN "One step, as a recipe") runs `Simulation.STAGES` in order:
+1. emit             explosion sources add the flames due by now (§6)
+2. radii            `r` from `T` (§3, eq. 7–8)
+3. bin              sort particles into cell order (both grids of `kazakami.neighbors`)
+4. pair_pass        repulsion, viscosity, conduction, density, stiffness, averaged velocity (§3)
+5. particle_terms   buoyancy and radiation, no neighbours (eq. 10, 12)
+6. dt_limits        the four limits of SPEC §3 (frames fall between steps: `frame_particles`)
+7. before_integrate each boundary rule's hook (the "farfield" upwind rule's face impedance,
+                    exactly over dt: `boundaries.impedance`)
+8. integrate        igniting flames heat up; semi-implicit Euler with the wall support of the
+                    rules that ask for it taken implicitly
+9. complete_inflow  pending inflow particles that are fully inside become fluid (§4.4)
+10. boundaries      each rule in order: wall safety, outflow / periodic, fixed inflow, upwind
+                    (§4, §5)
+Boundary rules act only through the hooks of `boundaries.base.BoundaryRule`: this module names
+no rule.
 """
 
 from __future__ import annotations
@@ -22,8 +27,15 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from .boundaries import StepContext, StepEvents, build_rules, complete_inflow, open_faces
-from .boundaries.impedance import FaceImpedance
+from .boundaries import (
+    StartContext,
+    StepContext,
+    StepEvents,
+    build_rules,
+    complete_inflow,
+    open_faces,
+    support_faces,
+)
 from .explosions import FlameSource
 from .io.checkpoint import read_checkpoint
 from .lattice import lattice_for
@@ -33,7 +45,7 @@ from .physics.pair_pass import PairResult, pair_pass
 from .physics.particle_pass import add_ignition_heating, add_particle_terms, update_radii
 from .physics.terms import WEIGHTS
 from .scene.schema import Scene
-from .stability import sound_speed
+from .settle import settle_atmosphere
 from .timestep import integrate, step_limits
 
 SMALL_RADIUS_FACTOR = 1.1  # particles up to 1.1 r_air share the fine grid
@@ -53,6 +65,18 @@ class StepRecord:
     v_max: float = 0.0
     kinetic_energy: float = 0.0
     wall_impulse: tuple = (0.0, 0.0, 0.0)  # the walls' push on the gas over the step, x y z
+
+
+@dataclass
+class StepWork:
+    """What a step's stages hand on to the later ones (besides the particles and `pair`)."""
+
+    acc: np.ndarray | None = None  # (n, 3) total acceleration, from particle_terms
+    tdot: np.ndarray | None = None  # (n,) temperature rate, from particle_terms
+    dt: float = 0.0  # from dt_limits
+    dt_limit: str = ""  # the limit that bound dt
+    support: tuple = (0.0, 0.0, 0.0)  # the wall support's push over the step, from integrate
+    events: StepEvents | None = None  # from boundaries
 
 
 @dataclass
@@ -90,6 +114,21 @@ class Simulation:
     `sim.particles.position` etc. (rows are re-sorted into cell order every step; use `id` to
     follow a particle)."""
 
+    # The step's stages in order, (name, method): `step` runs them, a benchmark times them by
+    # name through `clock` (module docstring).
+    STAGES: tuple[tuple[str, str], ...] = (
+        ("emit", "_emit"),
+        ("radii", "_update_radii"),
+        ("bin", "_bin"),
+        ("pair_pass", "_pair_pass"),
+        ("particle_terms", "_particle_terms"),
+        ("dt_limits", "_dt_limits"),
+        ("before_integrate", "_before_integrate"),
+        ("integrate", "_integrate"),
+        ("complete_inflow", "_complete_inflow"),
+        ("boundaries", "_apply_boundaries"),
+    )
+
     def __init__(self, scene: Scene, *, cache_dir=None, progress: bool = False,
                  _state: dict | None = None):
         self.scene = scene
@@ -100,17 +139,18 @@ class Simulation:
         self.T_max = max([e.temperature for e in scene.explosion] + [2.0 * self.T_a])
         self.wkind = WEIGHTS[scene.model.weight]
         self.open_face = np.array(open_faces(scene), np.bool_)  # the open-face support's
-        self.wall_face = ~self.open_face  # the wall support's (taken in `integrate`)
         self.rules = build_rules(scene, self.lattice)
-        self.impedance = self._face_impedance()
+        self.wall_face = support_faces(self.rules)  # the wall support's (taken in `integrate`)
         self.sources = [FlameSource(e) for e in scene.explosion]
         self.pair = PairResult(0)
+        self.work = StepWork()
         self.settle = SettleSummary()
+        self.clock = None  # a benchmark's stage timer: `clock(name, run)` calls `run()`
         if _state is None:
             self.rng = np.random.default_rng(scene.scene.seed)
             self.particles = self._initial_particles(cache_dir, progress)
             self.n_air_init = self.particles.count(AIR)
-            self.rho_initial = self._initial_density()
+            self._start_rules()
             self.time = 0.0
             self.step_index = 0
             self.frame_index = 0
@@ -121,7 +161,6 @@ class Simulation:
     def _initial_particles(self, cache_dir, progress) -> Particles:
         air_pos, wall_pos = self.lattice.positions()
         if self.scene.air.settle == "fire":
-            from .settle import settle_atmosphere
 
             result = settle_atmosphere(self.scene, self.lattice, self.rng, cache_dir=cache_dir,
                                        progress=progress)
@@ -136,59 +175,38 @@ class Simulation:
               radius=self.r_air, kind=AIR)
         return p
 
-    def _face_impedance(self) -> FaceImpedance | None:
-        """The outside air's answer on the faces of rules that ask for it ("farfield")."""
-        rules = [r for r in self.rules if r.impedance > 0]
-        if not rules:
-            return None
-        s = self.scene
-        c = max(r.impedance for r in rules) * sound_speed(
-            self.lattice.spacing, s.model.c_int, self.r_air, s.air.mass)
-        faces = [f for r in rules for f in r.faces]
-        return FaceImpedance(faces, self.box, self.lattice.spacing, c, s.air.velocity,
-                             s.model.c_buo > 0, s.air.temperature)
-
-    def _initial_density(self) -> float | None:
-        """Median number density of the air at t = 0, the smoothed and farfield rules' `rho_0`
-        (None when no rule needs it)."""
-        needs = any(r.name == "upwind" and r.cfg.variant != "paper" for r in self.rules)
-        p = self.particles
-        if not needs or p.count(AIR) == 0:
-            return None
-        self._bin_and_pair_pass()
-        return float(np.median(self.pair.density[: p.n][p.kind == AIR]))
+    def _start_rules(self) -> None:
+        """t = 0: every rule's `start`, with the pair pass of the initial state when a rule
+        needs it (that pass also puts the rows in cell order, as a step would)."""
+        pair = None
+        if any(rule.needs_initial_pass(self.particles) for rule in self.rules):
+            self._bin_and_pair_pass()
+            pair = self.pair
+        for rule in self.rules:
+            rule.start(StartContext(self.particles, pair))
 
     def _bin_and_pair_pass(self) -> None:
-        """Stages 3–4: sort into cell order, then the pair pass into `self.pair`."""
-        p, m = self.particles, self.scene.model
-        grid = bin_particles(p, self.box, SMALL_RADIUS_FACTOR * self.r_air)
-        self.pair = pair_pass(p, grid, self.box, self.open_face, self.scene.air.spacing_factor,
-                              m.c_int, m.c_vis, m.c_con, self.wkind, out=self.pair)
+        """Stages 3–4."""
+        self._bin()
+        self._pair_pass()
 
     # ------------------------------------------------------------------ the step
     def step(self) -> StepRecord:
-        """Advance one adaptive step (the recipe in the module docstring)."""
-        p, t = self.particles, self.scene.time
-        self._emit()
-        self._update_radii()
-        self._bin_and_pair_pass()
-        acc, tdot = self._particle_terms()
-        limits = step_limits(p, acc, self.pair.stiffness[: p.n], self.r_air, t)
-        dt, dt_limit = limits.binding()
-        if self.impedance is not None:
-            self.impedance.damp(p, dt)
-        add_ignition_heating(p.temperature, p.heat_rate, p.heat_target, tdot, p.n, dt)
-        support = integrate(p.position, p.velocity, p.temperature, acc, tdot, p.kind, p.pending,
-                            p.n, dt, self.T_a, p.mass, p.radius, self.box, self.wall_face,
-                            self.scene.model.c_int)
-        complete_inflow(p, self.box)
-        events = self._apply_boundaries(dt)
+        """Advance one adaptive step: the stages of `STAGES` in order (the module docstring)."""
+        self.work = work = StepWork()
+        for name, method in self.STAGES:
+            run = getattr(self, method)
+            if self.clock is None:
+                run()
+            else:
+                self.clock(name, run)
         self.step_index += 1
-        self.time += dt
+        self.time += work.dt
         frames = self._frames_passed()
-        counts, v_max, energy = p.census()
-        impulse = tuple(float((a + b) * dt) for a, b in zip(self.pair.wall_force, support))
-        return StepRecord(self.step_index, self.time, dt, dt_limit, events, frames,
+        counts, v_max, energy = self.particles.census()
+        impulse = tuple(float((a + b) * work.dt)
+                        for a, b in zip(self.pair.wall_force, work.support))
+        return StepRecord(self.step_index, self.time, work.dt, work.dt_limit, work.events, frames,
                           counts=counts, v_max=v_max, kinetic_energy=energy, wall_impulse=impulse)
 
     def _emit(self) -> None:
@@ -200,25 +218,54 @@ class Simulation:
         update_radii(p.temperature, p.mass, p.radius, p.kind, p.n, self.scene.model.k, self.T_a,
                      self.scene.air.mass)
 
+    def _bin(self) -> None:
+        self.grid = bin_particles(self.particles, self.box, SMALL_RADIUS_FACTOR * self.r_air)
+
+    def _pair_pass(self) -> None:
+        """The pair pass over `self.grid` into `self.pair`."""
+        p, m = self.particles, self.scene.model
+        self.pair = pair_pass(p, self.grid, self.box, self.open_face,
+                              self.scene.air.spacing_factor, m.c_int, m.c_vis, m.c_con,
+                              self.wkind, out=self.pair)
+
     def _particle_terms(self):
         """Total acceleration and temperature rate: pair pass plus buoyancy and radiation."""
         p, m = self.particles, self.scene.model
         acc, tdot = self.pair.acc[: p.n], self.pair.tdot[: p.n]
         add_particle_terms(p.temperature, p.kind, p.pending, p.n, acc, tdot, m.c_buo,
                            m.gravity, self.T_a, m.c_rad, self.T_max)
+        self.work.acc, self.work.tdot = acc, tdot
         return acc, tdot
 
-    def _apply_boundaries(self, dt: float) -> StepEvents:
+    def _dt_limits(self) -> None:
+        p, work = self.particles, self.work
+        limits = step_limits(p, work.acc, self.pair.stiffness[: p.n], self.r_air, self.scene.time)
+        work.dt, work.dt_limit = limits.binding()
+
+    def _before_integrate(self) -> None:
+        for rule in self.rules:
+            rule.before_integrate(self.particles, self.work.dt)
+
+    def _integrate(self) -> None:
+        p, work = self.particles, self.work
+        add_ignition_heating(p.temperature, p.heat_rate, p.heat_target, work.tdot, p.n, work.dt)
+        work.support = integrate(p.position, p.velocity, p.temperature, work.acc, work.tdot,
+                                 p.kind, p.pending, p.n, work.dt, self.T_a, p.mass, p.radius,
+                                 self.box, self.wall_face, self.scene.model.c_int)
+
+    def _complete_inflow(self) -> None:
+        complete_inflow(self.particles, self.box)
+
+    def _apply_boundaries(self) -> None:
         a, p = self.scene.air, self.particles
         r_max = float(p.radius.max()) if p.n else self.r_air
         reach = max((rule.reach_factor for rule in self.rules), default=2.0) * r_max
         ctx = StepContext(p, self.pair, self.box, self.rng, self.n_air_init, self.r_air,
-                          a.mass, a.temperature, self.time, dt, reach=reach,
-                          rho_initial=self.rho_initial)
+                          a.mass, a.temperature, self.time, self.work.dt, reach=reach)
         for rule in self.rules:
             rule.apply(ctx)
         ctx.finish()
-        return ctx.events
+        self.work.events = ctx.events
 
     # ------------------------------------------------------------------ counts
     def counts(self) -> dict[str, int]:
@@ -233,11 +280,12 @@ class Simulation:
             "step": self.step_index,
             "frame": self.frame_index,
             "n_air_init": self.n_air_init,
-            "rho_initial": self.rho_initial,
             "emitted": [s.emitted for s in self.sources],
             "rng": self.rng.bit_generator.state,
             "settle": self.settle.__dict__,
         }
+        for rule in self.rules:
+            meta.update(rule.state())
         return self.particles.state(), meta
 
     def _restore(self, state: dict) -> None:
@@ -247,7 +295,8 @@ class Simulation:
         self.step_index = int(meta["step"])
         self.frame_index = int(meta["frame"])
         self.n_air_init = int(meta["n_air_init"])
-        self.rho_initial = meta["rho_initial"]
+        for rule in self.rules:
+            rule.restore(meta)
         for s, k in zip(self.sources, meta["emitted"]):
             s.emitted = int(k)
         self.rng = np.random.default_rng()

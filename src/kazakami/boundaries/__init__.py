@@ -1,15 +1,18 @@
 """Boundary conditions (§4, §5): one module per rule, chosen per face by name in the scene.
 
 A face's `type` ("wall", "outflow", "periodic") and its optional `inflow` ("fixed",
-"upwind") each name a rule class below. Adding a rule means adding a module, a name in
-`RULES` and a name in the scene schema; the force kernels only learn which faces are open.
+"upwind") each name a rule class below. Adding a rule means adding a module (a `BoundaryRule`
+with its `apply` and the hooks of the other stages it acts in), a name in `RULES` and a name in
+the scene schema; the force kernels only learn which faces are open, the integrator which
+faces take the wall support, and `Simulation` names no rule.
 """
 
 from __future__ import annotations
 
-from ..scene.schema import FACE_NAMES
-from .base import BoundaryRule, StepContext, StepEvents
-from .faces import FACE_INDEX
+import numpy as np
+
+from ..faces import FACE_INDEX, FACE_NAMES
+from .base import BoundaryRule, StartContext, StepContext, StepEvents
 from .fixed_inflow import FixedInflow
 from .outflow import Outflow
 from .pending import complete_inflow
@@ -31,6 +34,15 @@ def open_faces(scene) -> list[bool]:
     return [scene.boundary.faces[f].type != "wall" for f in FACE_NAMES]
 
 
+def support_faces(rules: list[BoundaryRule]) -> np.ndarray:
+    """6 bools: the faces of the rules whose wall support the integrator takes."""
+    faces = np.zeros(6, np.bool_)
+    for rule in rules:
+        if rule.support:
+            faces[rule.faces] = True
+    return faces
+
+
 def build_rules(scene, lattice, inflow: bool = True) -> list[BoundaryRule]:
     """The rule objects of a scene, in the order they run each step.
 
@@ -46,5 +58,5 @@ def build_rules(scene, lattice, inflow: bool = True) -> list[BoundaryRule]:
     return sorted(rules, key=lambda r: r.order)
 
 
-__all__ = ["RULES", "BoundaryRule", "StepContext", "StepEvents", "build_rules",
-           "complete_inflow", "open_faces"]
+__all__ = ["RULES", "BoundaryRule", "StartContext", "StepContext", "StepEvents", "build_rules",
+           "complete_inflow", "open_faces", "support_faces"]

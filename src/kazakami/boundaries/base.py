@@ -5,6 +5,14 @@ integration, its `apply(ctx)` reads the state and the pair-pass results through 
 and asks the context to delete or add particles. The context keeps indices stable during the
 stage (deletions are marked and applied once at the end; additions are appended), counts
 events per face for the log, and enforces the fluid cap of the inflow rules.
+
+A rule that acts at other stages of the step says so through the hooks of `BoundaryRule`, which
+do nothing by default; `Simulation` calls every rule's hooks and names none of them:
+- `needs_initial_pass(particles)` and `start(ctx)`: once at t = 0 (not on resume), with the pair
+  pass of the initial state when some rule needs it (a `StartContext`);
+- `before_integrate(particles, dt)`: after the step's dt is known, before the integration;
+- `support`: whether the integrator takes the wall support on the rule's faces;
+- `state()` and `restore(meta)`: what the rule keeps between steps, in the checkpoint's metadata.
 """
 
 from __future__ import annotations
@@ -14,8 +22,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit, prange
 
+from ..faces import FACE_NAMES
 from ..particles import AIR, FLAME, NO_FACE, WALL, Particles
-from ..scene.schema import FACE_NAMES
 
 
 @dataclass
@@ -49,7 +57,7 @@ class StepContext:
 
     def __init__(self, particles: Particles, pair, box, rng: np.random.Generator,
                  n_air_init: int, r_air: float, air_mass: float, T_a: float, time: float, dt: float,
-                 reach: float | None = None, rho_initial: float | None = None):
+                 reach: float | None = None):
         self.particles = particles
         self.pair = pair  # rows [0, n_start) hold this step's pair-pass results
         self.box = np.asarray(box, np.float64)
@@ -63,7 +71,6 @@ class StepContext:
         self.n_start = particles.n
         self.doomed = np.zeros(particles.n, bool)
         self.events = StepEvents()
-        self.rho_initial = rho_initial  # median air number density at t = 0 (None: unknown)
         kind = particles.kind
         self.n_fluid = int(np.count_nonzero(kind != WALL))  # pending included
         self.r_max = float(particles.radius.max()) if particles.n else r_air
@@ -124,26 +131,53 @@ class StepContext:
         self.particles.remove(self.doomed[: self.particles.n])
 
 
+@dataclass
+class StartContext:
+    """What a rule sees at t = 0: the initial particles and, when a rule asked for it
+    (`needs_initial_pass`), the pair pass of that state (None otherwise)."""
+
+    particles: Particles
+    pair: object | None = None
+
+
 class BoundaryRule:
     """Base class: one rule for the faces that carry it. Subclasses set `name` and `order`
     (rules run by ascending order: wall safety, outflow and periodic re-entry, fixed inflow,
-    upwind inflow) and implement `apply`."""
+    upwind inflow), implement `apply` and override the hooks of the stages they act in."""
 
     name = "rule"
     order = 0
     reach_factor = 2.0  # the rule looks at particles within this many radii of its faces
-    impedance = 0.0  # the outside air's resistance on its faces, in units of rho c
+    support = False  # the integrator takes the wall support on its faces (`timestep.integrate`)
 
     def __init__(self, faces: list[int], scene, lattice):
         self.faces = list(faces)
         self.scene = scene
         self.lattice = lattice
 
+    def needs_initial_pass(self, particles: Particles) -> bool:
+        """Whether `start` needs the pair pass of the initial state."""
+        return False
+
+    def start(self, ctx: StartContext) -> None:
+        """Once at t = 0, before the first step (a resumed run restores `state()` instead)."""
+
+    def before_integrate(self, particles: Particles, dt: float) -> None:
+        """Each step, once dt is known, before the integration."""
+
     def apply(self, ctx: StepContext) -> None:  # pragma: no cover - interface
         raise NotImplementedError
+
+    def state(self) -> dict:
+        """What the rule keeps between steps, as checkpoint metadata keys (JSON values)."""
+        return {}
+
+    def restore(self, meta: dict) -> None:
+        """Take back what `state()` wrote, from a checkpoint's metadata."""
 
     def describe(self) -> str:
         return f"{self.name} on {', '.join(FACE_NAMES[f] for f in self.faces)}"
 
 
-__all__ = ["AIR", "FLAME", "NO_FACE", "WALL", "BoundaryRule", "StepContext", "StepEvents"]
+__all__ = ["AIR", "FLAME", "NO_FACE", "WALL", "BoundaryRule", "StartContext", "StepContext",
+           "StepEvents"]

@@ -33,14 +33,17 @@ Variants (`[boundary.upwind] variant`):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numba import njit, prange
 
+from ..faces import axis_of, distance_to_face, inside_rectangle, inward, is_lower, signed_distances
 from ..physics.terms import radius_from_temperature, rest_density
-from .base import WALL, BoundaryRule, StepContext
+from ..stability import sound_speed
+from .base import AIR, WALL, BoundaryRule, StartContext, StepContext
 from .exclusion import accept
-from .faces import inside_rectangle
+from .impedance import FaceImpedance
 
 
 @njit(parallel=True, cache=True)
@@ -56,13 +59,9 @@ def _classify_shell(near, position, velocity, radius, density, kind, doomed, pen
         candidate = live and density[i] < rho_max
         bits = (1 << k) if pending[i] else 0
         for b in range(k):
-            axis = faces[b] // 2
-            if faces[b] % 2 == 0:
-                d_b = position[i, axis]
-                u_n = velocity[i, axis]
-            else:
-                d_b = box[axis] - position[i, axis]
-                u_n = -velocity[i, axis]
+            axis = axis_of(faces[b])
+            d_b = distance_to_face(position[i, axis], faces[b], box)
+            u_n = inward(faces[b]) * velocity[i, axis]
             if candidate and abs(d_b) < c_near * radius[i] and u_n > v_min:
                 bits |= 1 << b
             if not doomed[i] and d_b < obstacle_reach:
@@ -130,12 +129,9 @@ def scan_shell(near, position, velocity, radius, density, kind, doomed, pending,
     grouped, start = _group_by_bit(mask, near, k + 2)
     rows = grouped[: start[k]]
     face = np.repeat(faces, np.diff(start[: k + 1]))
-    axis = face // 2
-    upper = face % 2 == 1
-    x = position[rows, axis]
-    d_b = np.where(upper, box[axis] - x, x)
-    u = velocity[rows, axis]
-    u_n = np.where(upper, -u, u)
+    d_b = signed_distances(position[rows], face, box)
+    u = velocity[rows, axis_of(face)]
+    u_n = np.where(is_lower(face), u, -u)
     return Shell(rows, face, d_b, u_n, grouped[start[k]: start[k + 1]],
                  grouped[start[k + 1]: start[k + 2]])
 
@@ -156,18 +152,53 @@ class UpwindInflow(BoundaryRule):
     def __init__(self, faces, scene, lattice):
         super().__init__(faces, scene, lattice)
         self.cfg = scene.boundary.upwind
+        self.smoothed = self.cfg.variant != "paper"  # "farfield" is "smoothed" plus impedance
         self.rho_0 = rest_density(scene.air.spacing_factor, scene.model.weight)
+        self.rho_initial = None  # the smoothed variants' rho_0, measured at t = 0 (`start`)
         # candidates within c_near r; obstacles around traces up to ~2 r outside
         self.reach_factor = self.cfg.c_near + 3.0
-        self.impedance = self.cfg.impedance_factor
 
+    # -- t = 0 and checkpoints: the smoothed variants' rho_0 ---------------------------------
+    def needs_initial_pass(self, particles) -> bool:
+        return self.smoothed and particles.count(AIR) > 0
+
+    def start(self, ctx: StartContext) -> None:
+        """The median number density of the air at t = 0, the smoothed variants' `rho_0`."""
+        if ctx.pair is not None and self.needs_initial_pass(ctx.particles):
+            p = ctx.particles
+            self.rho_initial = float(np.median(ctx.pair.density[: p.n][p.kind == AIR]))
+
+    def state(self) -> dict:
+        return {"rho_initial": self.rho_initial}
+
+    def restore(self, meta: dict) -> None:
+        self.rho_initial = meta.get("rho_initial")
+
+    # -- before the integration: the face impedance of "farfield" ----------------------------
+    @cached_property
+    def impedance(self) -> FaceImpedance | None:
+        """The outside air's answer on the rule's faces (`boundaries.impedance`), for a factor
+        `[boundary.upwind] impedance` > 0 ("farfield"); None for the others."""
+        factor = self.cfg.impedance_factor
+        if factor <= 0:
+            return None
+        s, lat = self.scene, self.lattice
+        c = factor * sound_speed(lat.spacing, s.model.c_int, lat.r_air, s.air.mass)
+        return FaceImpedance(self.faces, np.array(lat.size, np.float64), lat.spacing, c,
+                             s.air.velocity, s.model.c_buo > 0, s.air.temperature)
+
+    def before_integrate(self, particles, dt: float) -> None:
+        if self.impedance is not None:
+            self.impedance.damp(particles, dt)
+
+    # -- the boundary stage: steps 1-6 --------------------------------------------------------
     def apply(self, ctx: StepContext) -> None:
         room = ctx.room(self.cfg.cap_factor)
         if room <= 0:
             return
         p, cfg = ctx.particles, self.cfg
-        smoothed = cfg.variant != "paper"  # "farfield" is "smoothed" plus the face impedance
-        rho_0 = ctx.rho_initial if smoothed and ctx.rho_initial else self.rho_0
+        smoothed = self.smoothed
+        rho_0 = self.rho_initial if smoothed and self.rho_initial else self.rho_0
         vel = ctx.pair.u_avg if smoothed else p.velocity
         c_dis = self.scene.air.spacing_factor
         # A traced point lies at d_b <= -r_new of its face, so only particles closer than the

@@ -14,23 +14,23 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..faces import axis_of, distance_to_face, signed_distance
 from .base import WALL, BoundaryRule, StepContext
-from .faces import signed_distance
 
 
 class WallSafety(BoundaryRule):
     name = "wall"
     order = 0
+    support = True
 
     def apply(self, ctx: StepContext) -> None:
         p = ctx.particles
         rows = ctx.outside[p.kind[ctx.outside] != WALL]
         for face in self.faces:
-            axis = face // 2
             d_b = signed_distance(p.position[rows], face, ctx.box)
             crossed = d_b < 0.0
             if not crossed.any():
                 continue
-            back = -d_b[crossed]
-            p.position[rows[crossed], axis] = back if face % 2 == 0 else ctx.box[axis] - back
+            p.position[rows[crossed], axis_of(face)] = distance_to_face(-d_b[crossed], face,
+                                                                        ctx.box)
             ctx.events.wall_corrections += int(np.count_nonzero(crossed))
