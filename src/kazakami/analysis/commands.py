@@ -56,6 +56,7 @@ def _seconds(text: str) -> float:
 
 
 def run_compare(args) -> int:
+    # imported here, for the CLI's start-up time (a command loads only what it runs)
     from .compare import compare_runs
     from .errors import AnalysisError
     from .report import check_report_dir, write_report

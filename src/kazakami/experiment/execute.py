@@ -29,9 +29,10 @@ from ..io.atomic import atomic_open
 from ..io.checkpoint import list_checkpoints
 from ..lattice import lattice_for
 from ..progress import progress_bar
+from ..runner import resume_simulation, run_scene
 from ..scene import load_scene
 from ..scene.resolution import at_resolution
-from ..simulation import frame_count
+from ..simulation import Simulation, frame_count
 from .plans import Experiment
 
 MANIFEST = "experiment.json"
@@ -67,8 +68,6 @@ class RunsFailed(RuntimeError):
 def run_one(name: str, out: str, scene, progress: bool) -> dict:
     """Bring the run of `scene` in folder `out` to its end (see the module docstring). Safe
     to run again after a kill: it resumes from the newest checkpoint."""
-    from ..runner import resume_simulation, run_scene
-
     out = Path(out)
     state = run_state(out, scene)
     if state == "finished":
@@ -200,8 +199,6 @@ def warm_numba_cache(scenes: Iterable, progress: bool = True) -> None:
         key = (scene.air.settle, scene.air.packing, scene.boundary.upwind.variant,
                tuple(sorted((f, r.type, r.inflow) for f, r in scene.boundary.faces.items())))
         kinds.setdefault(key, scene)
-    from ..simulation import Simulation
-
     with tempfile.TemporaryDirectory() as settle_cache:
         for scene in progress_bar(kinds.values(), desc="numba cache", unit="scene",
                                   disable=not progress):

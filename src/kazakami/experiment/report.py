@@ -7,6 +7,7 @@ import math
 from itertools import pairwise
 from pathlib import Path
 
+from ..analysis import compare_runs, write_report
 from ..scene.paper import table1
 from .plans import SETTING_LABELS, Experiment, setting_of
 
@@ -19,8 +20,6 @@ def write_experiment_report(plan: Experiment, folders: list[Path], out: Path, *,
                             progress: bool = True) -> Path:
     """Compare the runs of `plan` (reference `plan.reference`), write the report into `out`
     and add the section against the paper; returns the path of `report.md`."""
-    from ..analysis import compare_runs, write_report
-
     names = [Path(f).name for f in folders]
     result = compare_runs(folders, reference=folders[names.index(plan.reference)],
                           labels=names, progress=progress)
@@ -41,8 +40,6 @@ def write_experiment_report(plan: Experiment, folders: list[Path], out: Path, *,
 def own_largest_discrepancy(plan: Experiment, folders: list[Path], progress: bool) -> dict:
     """{setting: {run: D}}: each run against the largest domain of its own setting. A setting
     whose result does not depend on the domain scores near 0 in every domain."""
-    from ..analysis import compare_runs
-
     by_name = {Path(f).name: Path(f) for f in folders}
     out = {}
     for setting in SETTING_LABELS:

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis import compare_runs, write_report
 from ..scene import SceneError, load_scene
 from ..scene.loader import parse_override
 from .execute import PlanResult, run_plan
@@ -243,8 +244,6 @@ def write_sweep_report(sweep: Sweep, result: PlanResult, out: Path, *,
     """`kazakami compare` over the sweep's runs (and `reference`, a run folder, one of them or
     not, against which the discrepancy is measured) into `out`, with the sweep's table appended
     to `report.md` and written as `sweep.csv`; returns the path of `report.md`."""
-    from ..analysis import compare_runs, write_report
-
     folders = list(result.folders)
     if reference and Path(reference).absolute() not in folders:
         folders.append(Path(reference))

@@ -2,8 +2,10 @@
 
 The main CLI calls :func:`register` with its argparse subparsers object.
 Each subcommand sets ``func(args) -> int``; bad input (missing folder, no
-frames, bad ``--frames``, bad settings) prints one clear message to stderr
-and returns 2 instead of raising.
+frames, bad ``--frames``, bad settings) raises :class:`RenderError`, which the
+CLI answers with one clear message on stderr and status 2 (``cli_errors``).
+The renderer itself is imported inside the commands, for the CLI's start-up
+time (a command loads only what it runs).
 """
 
 from __future__ import annotations
@@ -11,7 +13,8 @@ from __future__ import annotations
 import argparse
 import math
 
-from .frames import RenderError, read_run
+from ..io.run_reader import read_run
+from .errors import RenderError
 
 VIEWS = ("front", "side", "top", "oblique")
 
@@ -95,12 +98,6 @@ def _camera_updates(spec: str | None) -> dict:
     )
 
 
-def _fail(cmd: str, exc: Exception) -> int:
-    from ..cli_errors import BAD_INPUT, error
-
-    return error(str(exc), BAD_INPUT)
-
-
 def _settings_for(args, base):
     from .run import override
 
@@ -126,29 +123,26 @@ def _settings_for(args, base):
 
 
 def run_render(args) -> int:
-    from ..executor import ExecutorError, executor_from_args
+    from ..executor import executor_from_args
     from ..size_guard import check_image
     from .run import render_run
 
-    try:
-        executor = executor_from_args(args)
-        info = read_run(args.out)
-        settings = _settings_for(args, info.settings)
-        check_image(args.width or settings.width, args.height or settings.height,
-                    "--width/--height: one image")
-        paths = render_run(
-            args.out,
-            settings=settings,
-            frames=args.frames,
-            width=args.width,
-            height=args.height,
-            movie=not args.no_movie,
-            progress=not args.quiet,
-            skip_existing=args.skip_existing,
-            executor=executor,
-        )
-    except (RenderError, ExecutorError) as exc:
-        return _fail("render", exc)
+    executor = executor_from_args(args)
+    info = read_run(args.out)
+    settings = _settings_for(args, info.settings)
+    check_image(args.width or settings.width, args.height or settings.height,
+                "--width/--height: one image")
+    paths = render_run(
+        args.out,
+        settings=settings,
+        frames=args.frames,
+        width=args.width,
+        height=args.height,
+        movie=not args.no_movie,
+        progress=not args.quiet,
+        skip_existing=args.skip_existing,
+        executor=executor,
+    )
     if not args.quiet:
         where = paths[0].parent if paths else args.out
         movie = "" if args.no_movie else f" and {args.out.rstrip('/')}/movie.mp4"
@@ -159,25 +153,22 @@ def run_render(args) -> int:
 def run_sheet(args) -> int:
     from .sheet import contact_sheet
 
-    try:
-        settings = None
-        if any(v is not None
-               for v in (args.camera, args.fov, args.voxel_size, args.exposure, args.hot_air)):
-            settings = _settings_for(args, read_run(args.runs[0]).settings)
-        labels = [s.strip() for s in args.labels.split(",")] if args.labels else None
-        out = contact_sheet(
-            args.runs,
-            args.frames,
-            args.output,
-            settings=settings,
-            width=args.tile_width,
-            height=args.tile_height,
-            labels=labels,
-            rerender=args.rerender,
-            progress=not args.quiet,
-        )
-    except RenderError as exc:
-        return _fail("sheet", exc)
+    settings = None
+    if any(v is not None
+           for v in (args.camera, args.fov, args.voxel_size, args.exposure, args.hot_air)):
+        settings = _settings_for(args, read_run(args.runs[0]).settings)
+    labels = [s.strip() for s in args.labels.split(",")] if args.labels else None
+    out = contact_sheet(
+        args.runs,
+        args.frames,
+        args.output,
+        settings=settings,
+        width=args.tile_width,
+        height=args.tile_height,
+        labels=labels,
+        rerender=args.rerender,
+        progress=not args.quiet,
+    )
     if not args.quiet:
         print(f"wrote {out}")
     return 0

@@ -1,7 +1,7 @@
 """Scene files: schema, loading, overrides and the built-in scenes (SPEC §7)."""
 
+from .errors import SceneError
 from .loader import (
-    SceneError,
     apply_overrides,
     builtin_names,
     load_scene,

@@ -11,25 +11,12 @@ from typing import Any
 
 import pydantic
 
+from .errors import SceneError
 from .paper import SETTING_NAMES, apply_paper_rules
 from .resolution import at_resolution
 from .schema import Scene
 
 BUILTIN_PACKAGE = "kazakami.scene.builtin"
-
-
-class SceneError(ValueError):
-    """A scene that cannot be used; `problems` holds one message per problem."""
-
-    def __init__(self, problems: Iterable[str], source: str = "scene"):
-        self.problems = list(problems)
-        self.source = source
-        super().__init__(f"{source}: " + "; ".join(self.problems))
-
-    def __str__(self) -> str:
-        lines = [f"{self.source}: {len(self.problems)} problem(s):"]
-        lines += [f"  {p}" for p in self.problems]
-        return "\n".join(lines)
 
 
 # ----------------------------------------------------------------------------- built-ins

@@ -26,6 +26,7 @@ slightly, since it holds whole spacings (`kazakami info --resolution f` shows it
 
 from __future__ import annotations
 
+from .errors import SceneError
 from .schema import Scene
 
 # exponents of f in the scaling of the model's constants (see the module docstring)
@@ -34,8 +35,6 @@ SCALING = {"mass": -3, "count": 3, "c_int": -2, "c_vis": -1, "c_con": 2}
 
 def at_resolution(scene: Scene, f: float) -> Scene:
     """`scene` coarsened by the factor `f` (see the module docstring); `f = 1` returns it."""
-    from .loader import SceneError
-
     try:
         f = float(f)
     except (TypeError, ValueError):
