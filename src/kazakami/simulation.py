@@ -8,15 +8,14 @@ One step (DESIGN "One step, as a recipe") runs `Simulation.STAGES` in order:
 4. pair_pass        repulsion, viscosity, conduction, density, stiffness, averaged velocity (§3)
 5. particle_terms   buoyancy and radiation, no neighbours (eq. 10, 12)
 6. dt_limits        the four limits of SPEC §3 (frames fall between steps: `frame_particles`)
-7. before_integrate each boundary rule's hook (the "farfield" upwind rule's face impedance,
-                    exactly over dt: `boundaries.impedance`)
-8. integrate        igniting flames heat up; semi-implicit Euler with the wall support of the
-                    rules that ask for it taken implicitly
+7. before_integrate each boundary rule's `before_integrate` hook, once dt is known (a face
+                    impedance acts here)
+8. integrate        igniting flames heat up; semi-implicit Euler with the wall support taken
+                    implicitly on the faces of the rules that carry it
 9. complete_inflow  pending inflow particles that are fully inside become fluid (§4.4)
-10. boundaries      each rule in order: wall safety, outflow / periodic, fixed inflow, upwind
-                    (§4, §5)
-Boundary rules act only through the hooks of `boundaries.base.BoundaryRule`: this module names
-no rule.
+10. boundaries      each rule's `apply`, in the rules' order (§4, §5; `kazakami.boundaries`)
+Boundary rules act only through the hooks of `boundaries.base.BoundaryRule` (and their t = 0
+`start` and checkpoint `state`): this module names no rule.
 """
 
 from __future__ import annotations
