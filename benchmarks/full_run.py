@@ -25,7 +25,7 @@ import tempfile
 from pathlib import Path
 
 import harness
-from step_stages import StageTimer
+from harness.stages import StageTimer
 
 BAD_INPUT, FAILURE = 2, 1  # as `kazakami run`
 

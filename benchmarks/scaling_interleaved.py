@@ -12,12 +12,12 @@ from __future__ import annotations
 import argparse
 
 import harness
-import scaling
+from harness.cases import DEFAULT_CASES, SPREAD_TARGET, case_spec
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--cases", default=scaling.DEFAULT_CASES)
+    ap.add_argument("--cases", default=DEFAULT_CASES)
     ap.add_argument("--rounds", type=int, default=8)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--json")
@@ -31,7 +31,7 @@ def main() -> None:
     numba.set_num_threads(args.threads)
     sims = {}
     for name in args.cases.split(","):
-        spec = scaling.case_spec(name)
+        spec = case_spec(name)
         sim = Simulation(load_scene(spec["scene"], overrides=['air.settle="none"',
                                                               *spec["overrides"]]))
         while sim.counts()["n_flame"] < spec["flames_first"]:
@@ -49,7 +49,7 @@ def main() -> None:
     for name, t in timers.items():
         print(f"  {name:6s} {t.line(noun='steps')}")
     spread = max(med.values()) / min(med.values())
-    ok = "within" if spread <= scaling.SPREAD_TARGET else "NOT within"
+    ok = "within" if spread <= SPREAD_TARGET else "NOT within"
     print(f"spread (max/min of the medians): {spread:.2f} ({ok} the 25 % target)")
     harness.print_footer(machine)
     harness.write_json(args.json, {

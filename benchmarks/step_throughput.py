@@ -42,9 +42,9 @@ import time
 from pathlib import Path
 
 import harness
-from harness import IDLE_OTHER_CORES, median
-from neighbour_stats import neighbour_stats
-from step_stages import STAGES, SUBSTAGES, StageTimer, instrument, stage_medians, stage_order
+from harness import median
+from harness.neighbours import neighbour_stats
+from harness.stages import StageTimer, instrument, stage_order, step_stages, summarise_case
 
 PAPER = {
     "source": "paper Table 1, Fig. 9(a) upwind, 4-core Core i7 3.5 GHz, OpenMP",
@@ -184,7 +184,7 @@ class _Case:
             "build_s": self.build_s, "n_initial": self.n_initial,
             "preroll_steps": len(self.pre), "preroll_s": self.preroll_s,
             "preroll_stop": self.stop_reason, "preroll": self.pre,
-            "steps": self.steps, "stage_order": STAGES, "boundary_keys": self.boundary_keys,
+            "steps": self.steps, "stage_order": step_stages(), "boundary_keys": self.boundary_keys,
             "not_instrumented": self.timer.missing,
             "n_max": max([self.n_initial] + [s["n"] for s in self.steps + self.pre]),
             "particle_arrays_bytes": (sum(a.nbytes for a in p._data.values())
@@ -323,63 +323,6 @@ def _common_argv(args) -> list[str]:
     if not args.diagnose:
         argv.append("--no-diagnose")
     return argv
-
-
-def summarise_case(results: list[dict]) -> dict:
-    """Medians over all measured steps of all repeats, plus the per-repeat medians."""
-    steps = [s for r in results for s in r["steps"]]
-    keys = [*STAGES, "census"]
-    for r in results:
-        for k in [*SUBSTAGES.get("bin", []), *SUBSTAGES.get("pair_pass", []),
-                  *SUBSTAGES.get("dt_limits", []), *r["boundary_keys"]]:
-            if k not in keys:
-                keys.append(k)
-    idle = [s for s in steps if s["other_cores"] is not None
-            and s["other_cores"] < IDLE_OTHER_CORES]
-    stages, cpu_ratio = stage_medians(steps, keys)
-    idle_stages, idle_cpu = stage_medians(idle, keys) if idle else ({}, {})
-    mem = [r["memory"] for r in results if r.get("memory")]  # none for interleaved runs
-    return {
-        "repeats": len(results),
-        "steps_measured": len(steps),
-        "median_s_per_step": median([s["wall_s"] for s in steps]),
-        "median_particle_steps_per_s": median([s["particle_steps_per_s"] for s in steps]),
-        "best_particle_steps_per_s": max(s["particle_steps_per_s"] for s in steps),
-        # steps during which the rest of the machine used less than IDLE_OTHER_CORES cores
-        "idle_steps": len(idle),
-        "idle_median_s_per_step": median([s["wall_s"] for s in idle]),
-        "idle_median_particle_steps_per_s": median([s["particle_steps_per_s"] for s in idle]),
-        "median_cpu_per_wall": median([s["cpu_s"] / s["wall_s"] for s in steps]),
-        "median_other_cores": median([s["other_cores"] for s in steps]),
-        "per_repeat_median_particle_steps_per_s": [
-            median([s["particle_steps_per_s"] for s in r["steps"]]) for r in results],
-        "particles_median": median([s["n"] for s in steps]),
-        "flames_min": min(s["n_flame"] for s in steps),
-        "flames_max": max(s["n_flame"] for s in steps),
-        "pending_max": max(s["n_pending"] for s in steps),
-        "dt_median": median([s["dt"] for s in steps]),
-        "dt_limits": sorted({s["dt_limit"] for s in steps}),
-        "stages_median_s": stages,
-        "stages_median_cpu_per_wall": cpu_ratio,
-        "idle_stages_median_s": idle_stages,
-        "idle_stages_median_cpu_per_wall": idle_cpu,
-        "build_s": median([r["build_s"] for r in results]),
-        "preroll_steps": [r["preroll_steps"] for r in results],
-        "peak_bytes_per_particle": median([m["peak_bytes_per_particle"] for m in mem]),
-        "end_bytes_per_particle": median([m["end_bytes_per_particle"] for m in mem]),
-        "peak_rss_mib": median([m["peak_rss"] / 2**20 for m in mem]),
-        "baseline_rss_mib": median([m["baseline_rss"] / 2**20 for m in mem]),
-        "particle_arrays_bytes_per_particle": median(
-            [r["particle_arrays_bytes"] / r["n_max"] for r in results
-             if r.get("particle_arrays_bytes")]),
-        "pair_result_bytes_per_particle": median([r["pair_result_bytes"] / r["n_max"]
-                                                  for r in results]),
-        "not_instrumented": sorted({x for r in results for x in r["not_instrumented"]}),
-        "code": sorted({f"{r['code']['git']}/{r['code']['src_sha1']}" for r in results
-                        if r.get("code")}),
-        "threads": {k: results[0][k] for k in ("numba_num_threads_config",
-                                                "numba_threads_used", "threading_layer")},
-    }
 
 
 def _fmt(v, fmt: str) -> str:

@@ -1,4 +1,4 @@
-"""The SciPy + numpy reference step of benchmarks/reference_step.py against kazakami's kernels.
+"""The SciPy + numpy reference step of tests/reference_step.py against kazakami's kernels.
 
 The reference re-writes the formulas in numpy and sums with `np.bincount` in pair order, while
 the pair pass sums per particle in cell order; the same pairs and the same terms are found, so
@@ -6,14 +6,12 @@ the outputs differ only by the rounding of the sums. That is bounded by (number 
 x (sum of the terms' absolute values), ~1e-14 of it here, so 1e-9 of that scale is a generous
 bound that still catches any missing, extra or wrong term (which are O(1) of it)."""
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 pytest.importorskip("scipy")
+
+import reference_step as ref
 
 from kazakami.neighbors import bin_particles
 from kazakami.particles import AIR, FLAME, WALL, Particles
@@ -23,17 +21,6 @@ from kazakami.physics.terms import LINEAR, MPS
 from kazakami.scene.schema import Time
 from kazakami.timestep import integrate, step_limits
 
-
-def _load_reference():
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "reference_step.py"
-    spec = importlib.util.spec_from_file_location("reference_step", path)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("reference_step", mod)  # dataclasses look their module up
-    spec.loader.exec_module(mod)
-    return mod
-
-
-ref = _load_reference()
 K, MASS, T_A = 0.003, 0.025, 288.0
 R_AIR = (3 * K * MASS * T_A / (4 * np.pi)) ** (1 / 3)
 RTOL = 1e-9

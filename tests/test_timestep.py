@@ -1,6 +1,6 @@
 """The adaptive step (SPEC §3): each limit against a brute-force value of its formula, and the
 default constants against the stability they were chosen for (docs/model.md, "Step limits":
-energy drift of a conservative closed box, `benchmarks/step_stability.py`)."""
+energy drift of a conservative closed box, `studies/step_stability.py`)."""
 
 from __future__ import annotations
 
@@ -106,7 +106,7 @@ def energy_drift(state, scene, duration, **limits) -> tuple[float, int]:
 
 @pytest.fixture(scope="module")
 def fireball():
-    """`benchmarks/step_stability.py`'s setting, smaller: a conservative closed box whose
+    """`studies/step_stability.py`'s setting, smaller: a conservative closed box whose
     centre has ignited 200 flames (0.3 s), as (scene, a fresh copy of its state)."""
     scene = closed_box(side=4.2, explosion={"position": [2.1, 2.1, 2.1], "radius": 0.5,
                                             "count": 200, "duration": 0.1})

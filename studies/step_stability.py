@@ -11,7 +11,9 @@ at its start. Semi-implicit Euler is symplectic: below its stability limit the e
 stays bounded and shrinks with the step (not always in proportion), above it the error grows
 without bound (a blow-up).
 
-    python benchmarks/step_stability.py --limit c_stiff --values 0.5 1 1.4 1.7 2 2.4 2.8
+    python studies/step_stability.py --limit c_stiff --values 0.5 1 1.4 1.7 2 2.4 2.8
+
+Backs docs/model.md, "Step limits, and the measurements that chose them".
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ import argparse
 import math
 import time
 
-import harness
+from study_plan import harness
 
 from kazakami import Simulation, load_scene
 from kazakami.analysis.energy import kinetic_energy, mechanical_energy

@@ -1,7 +1,7 @@
 """Does the `--resolution f` preview predict the full run? A convergence table over f.
 
-Runs each scene at each resolution for the first `--duration` seconds (one `kazakami run`
-subprocess per case, into `OUT/SCENE/fF`; finished cases are reused, stopped ones resumed),
+Runs each scene at each resolution for the first `--duration` seconds (a plan of
+`kazakami.experiment`, into `OUT/runs/SCENE-fF`; finished cases are reused, stopped ones resumed),
 then measures every case with `kazakami compare` (reference: the largest f of its scene) and
 the step log, and prints one markdown table per scene:
 
@@ -13,86 +13,50 @@ the step log, and prints one markdown table per scene:
   in logs of 40a2d73, the momentum the wall-safety rule gave the gas),
 - and each figure's ratio to the reference's.
 
-    python benchmarks/resolution_convergence.py -o /tmp/conv            # the issue's table
-    python benchmarks/resolution_convergence.py -o /tmp/conv --scenes fig9a-upwind \
+    python studies/resolution_convergence.py -o /tmp/conv            # the issue's table
+    python studies/resolution_convergence.py -o /tmp/conv --scenes fig9a-upwind \
         --resolutions 0.4 0.5 --duration 1 --set model.c_vis=0.2
+
+Backs docs/history/reproduction.md, "Does a preview predict the full run? (issue 12)", and
+docs/model.md, "Walls that hold".
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import subprocess
-import sys
-import time
-import tomllib
 from pathlib import Path
 
-import harness
 import numpy as np
+from study_plan import SIDES, harness, log_stats, run_scenes
 
 from kazakami.analysis import compare_runs
-from kazakami.analysis.runs import read_log
-
-SIDES = ("x-", "x+", "y+", "z-", "z+")  # the open faces of the paper's scenes
+from kazakami.scene import load_scene
 
 
-def case_dir(out: Path, scene: str, f: float) -> Path:
-    return out / scene / f"f{f:g}"
+def case_name(scene: str, f: float) -> str:
+    return f"{scene}-f{f:g}"
 
 
-def run_case(out: Path, scene: str, f: float, duration: float, sets: list[str]) -> float:
-    """Run (or resume, or reuse) one case; returns the wall time this call spent."""
-    d = case_dir(out, scene, f)
-    summary = d / "summary.json"
-    if summary.exists() and not json.loads(summary.read_text()).get("interrupted"):
-        return 0.0
-    cmd = [str(Path(sys.executable).with_name("kazakami")), "run"]
-    if (d / "checkpoints").exists():
-        cmd += ["--resume", str(d), "-q"]
-    else:
-        cmd += [scene, "--resolution", f"{f:g}", "--duration", f"{duration:g}", "-o", str(d),
-                "-q", "--force"]
-        for s in sets:
-            cmd += ["--set", s]
-    t = time.perf_counter()
-    print(f"[{time.strftime('%H:%M:%S')}] {' '.join(cmd[1:])}", flush=True)
-    subprocess.run(cmd, check=True)
-    return time.perf_counter() - t
-
-
-def log_stats(run: Path) -> dict:
-    fig = harness.log_figures(run)
-    air0 = json.loads((run / "summary.json").read_text())["n_air_init"]
-    stats = {
-        "steps": fig["steps"], "v_max": fig["v_max"]["max"], "v_med": fig["v_max"]["median"],
-        "wall_time": fig["wall_time"], "wall_corrections": fig["wall_corrections"],
-        "inflow": sum(fig["inflow"].values()), "outflow": fig["outflow"], "air0": int(air0),
-        "particle_steps": fig["particle_steps"],
-    }
-    if "wall_impulse" in fig:  # logs of 40a2d73: the wall-safety rule's momentum
-        stats["wall_impulse"] = fig["wall_impulse"]
-    log = read_log(run / "log.csv")
-    if "wall_impulse_y" in log and len(log["dt"]):
-        # the floor's push beyond what it carries at rest (the first step's rate: the
-        # atmosphere's weight on the floor, the open top's support), over the whole run
-        rest_rate = log["wall_impulse_y"][0] / log["dt"][0]
-        stats["wall_impulse"] = float(np.sum(log["wall_impulse_y"]) - rest_rate * np.sum(log["dt"]))
-    with open(run / "scene.toml", "rb") as fh:
-        stats["air_mass"] = float(tomllib.load(fh)["air"]["mass"])
-    return stats
+def run_cases(out: Path, scenes: list[str], resolutions: list[float], duration: float,
+              sets: list[str]) -> None:
+    """Run (or resume, or reuse) every case, smallest f first."""
+    cases = {case_name(scene, f): load_scene(scene, overrides=[*sets, f"scene.duration={duration}"],
+                                             resolution=f)
+             for f in sorted(resolutions) for scene in scenes}
+    run_scenes(out, "resolution_convergence", {"duration": duration, "set": sets}, cases)
 
 
 def measure(out: Path, scene: str, resolutions: list[float]) -> list[dict]:
-    runs = [case_dir(out, scene, f) for f in resolutions]
-    runs = [r for r in runs if (r / "summary.json").exists()]
+    by_run = {out / "runs" / case_name(scene, f): f for f in resolutions}
+    runs = [r for r in by_run if (r / "summary.json").exists()]
     if not runs:
         return []
-    ref = max(runs, key=lambda r: float(r.name[1:]))
+    ref = max(runs, key=by_run.get)
     cmp = compare_runs(runs, reference=ref, allow_unfinished=True)
     rows = []
     for rm in cmp.runs:
-        f = float(rm.path.name[1:])
+        f = by_run[rm.path]
         s = rm.series
         stats = log_stats(rm.path)
         rows.append({
@@ -143,9 +107,7 @@ def main(argv=None) -> int:
     machine = harness.print_header(f"resolution convergence: {', '.join(args.scenes)} at f = "
                                    f"{', '.join(f'{f:g}' for f in args.resolutions)}")
     if not args.measure_only:
-        for f in sorted(args.resolutions):
-            for scene in args.scenes:
-                run_case(args.out, scene, f, args.duration, args.set)
+        run_cases(args.out, args.scenes, args.resolutions, args.duration, args.set)
     report = {}
     for scene in args.scenes:
         rows = measure(args.out, scene, args.resolutions)
@@ -153,7 +115,7 @@ def main(argv=None) -> int:
             print(table(scene, rows) + "\n", flush=True)
             report[scene] = rows
     (args.out / "convergence.json").write_text(json.dumps(report, indent=1, default=float))
-    harness.print_footer(machine, children=True)  # the children: the `kazakami run`s
+    harness.print_footer(machine)
     return 0
 
 

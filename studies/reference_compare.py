@@ -1,8 +1,8 @@
 """kazakami's step against a plain SciPy cKDTree + numpy reference of the same step
-(`benchmarks/reference_step.py`), in one process, on the same state.
+(`tests/reference_step.py`), in one process, on the same state.
 
 1. Build fig9a's domain scaled to about `--particles` air (upwind setting, `settle = "none"`;
-   the sizing of `benchmarks/scaling.py`, with fig9a's emission rate per particle), and step
+   the sizing of `benchmarks/harness/cases.py`, with fig9a's emission rate per particle), and step
    it until `--flames` flames exist (numba threads: `--threads`, default 2).
 2. **Agreement** on that state: kazakami's radii + bin + pair pass + particle terms against
    the reference's forces, as max relative errors of the accelerations (also `tdot`, density):
@@ -21,9 +21,11 @@
    of the plainest version, one tree queried at the largest interaction distance `2 r_max`,
    is timed too and reported beside it (`--no-one-tree` skips it).
 
-    python benchmarks/reference_compare.py                  # ~200k air, 5 + 3 steps
-    python benchmarks/reference_compare.py --particles 50000 --json cmp.json
-    python benchmarks/reference_compare.py --threads 1      # single-threaded kazakami
+    python studies/reference_compare.py                  # ~200k air, 5 + 3 steps
+    python studies/reference_compare.py --particles 50000 --json cmp.json
+    python studies/reference_compare.py --threads 1      # single-threaded kazakami
+
+Backs docs/performance.md, "The targets" (the step against a cKDTree + numpy reference).
 """
 
 from __future__ import annotations
@@ -32,11 +34,12 @@ import argparse
 import sys
 import time
 
-import harness
 import numpy as np
-import reference_step as rs
-import scaling
-from harness import median
+from study_plan import harness, reference_step
+
+rs = reference_step()
+median = harness.median
+cases = harness.cases
 
 TARGET_RATIO = 8.0
 
@@ -46,11 +49,11 @@ def build(args):
     from kazakami.scene import load_scene
     from kazakami.simulation import Simulation
 
-    sized = scaling.fig9a_sized(args.particles)
-    emission = scaling.emission_overrides("fig9a", sized["overrides"], sized["particles"])
+    sized = cases.fig9a_sized(args.particles)
+    emission = cases.emission_overrides("fig9a", sized["overrides"], sized["particles"])
     overrides = ['air.settle="none"', *sized["overrides"], *emission, *args.set]
     flames = args.flames if args.flames is not None else max(
-        1, round(scaling.FLAME_SHARE * sized["particles"]))
+        1, round(cases.FLAME_SHARE * sized["particles"]))
     t0 = time.perf_counter()
     sim = Simulation(load_scene("fig9a", overrides=overrides))
     build_s = time.perf_counter() - t0

@@ -1,29 +1,28 @@
 """Run one scene under several variants of its keys and tabulate how each one behaves.
 
 Each variant is `NAME:KEY=VALUE[;KEY=VALUE...]` (keys as for `kazakami run --set`; `NAME:` alone
-is the scene as it is). Runs go to `OUT/NAME` (finished ones are reused, stopped ones resumed)
-and the table gives, per variant: steps and the limits that bound them, v_max (largest, and
-median while the explosions emit and after), the flame front p90 and backflow at the end, air
-drift, outflow and inflow as shares of the initial air, wall corrections per million
-particle-steps, and the floor's push on the gas beyond its push at rest (impulse per unit of
-initial air mass). `kazakami sheet` of the variants makes the contact sheet.
+is the scene as it is). Runs go to `OUT/runs/NAME`, a plan of `kazakami.experiment` (finished
+ones are reused, stopped ones resumed) and the table gives, per variant: steps and the limits
+that bound them, v_max (largest, and median while the explosions emit and after), the flame
+front p90 and backflow at the end, air drift, outflow and inflow as shares of the initial air,
+wall corrections per million particle-steps, and the floor's push on the gas beyond its push at
+rest (impulse per unit of initial air mass). `kazakami sheet` of the variants makes the contact
+sheet.
 
-    python benchmarks/variants.py fig9a-upwind --resolution 0.4 --duration 2 -o /tmp/modes \\
+    python studies/variants.py fig9a-upwind --resolution 0.4 --duration 2 -o /tmp/modes \\
         "insert:explosion[0].mode=insert" "ignite:" "instant:explosion[0].ignition_time=0"
+
+Backs docs/model.md, "Explosions (§6)" (ignition against insertion).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import subprocess
-import sys
-import time
 from pathlib import Path
 
-import harness
 import numpy as np
-from resolution_convergence import SIDES, log_stats
+from study_plan import SIDES, harness, log_stats, run_scenes
 
 from kazakami.analysis import compare_runs
 from kazakami.io.steplog import read_log
@@ -35,22 +34,6 @@ def parse_variant(text: str) -> tuple[str, list[str]]:
     if not name:
         raise SystemExit(f"bad variant {text!r}: expected NAME:KEY=VALUE[;KEY=VALUE...]")
     return name, [s for s in rest.split(";") if s.strip()]
-
-
-def run_variant(scene: str, d: Path, sets: list[str], resolution: float, duration: float) -> None:
-    summary = d / "summary.json"
-    if summary.exists() and not json.loads(summary.read_text()).get("interrupted"):
-        return
-    cmd = [str(Path(sys.executable).with_name("kazakami")), "run"]
-    if (d / "checkpoints").exists():
-        cmd += ["--resume", str(d), "-q"]
-    else:
-        cmd += [scene, "--resolution", f"{resolution:g}", "--duration", f"{duration:g}",
-                "-o", str(d), "-q", "--force"]
-        for s in sets:
-            cmd += ["--set", s]
-    print(f"[{time.strftime('%H:%M:%S')}] {' '.join(cmd[1:])}", flush=True)
-    subprocess.run(cmd, check=True)
 
 
 def emission_window(run: Path) -> float:
@@ -92,9 +75,13 @@ def main(argv=None) -> int:
     machine = harness.print_header(f"variants of {args.scene} at resolution {args.resolution:g}, "
                                    f"{args.duration:g} s: {', '.join(n for n, _ in variants)}")
     if not args.measure_only:
-        for name, sets in variants:
-            run_variant(args.scene, args.out / name, sets, args.resolution, args.duration)
-    runs = [args.out / name for name, _ in variants if (args.out / name / "summary.json").exists()]
+        duration = f"scene.duration={args.duration}"
+        scenes = {name: load_scene(args.scene, overrides=[*sets, duration],
+                                   resolution=args.resolution) for name, sets in variants}
+        run_scenes(args.out, "variants", {"scene": args.scene, "resolution": args.resolution,
+                                          "duration": args.duration}, scenes)
+    runs = [args.out / "runs" / name for name, _ in variants
+            if (args.out / "runs" / name / "summary.json").exists()]
     cmp = compare_runs(runs, reference=runs[0], allow_unfinished=True)
     head = ("| variant | steps (limits) | mean dt ms | v_max: max / during / after | front p90 "
             "| backflow | air drift | outflow % (" + ", ".join(SIDES) + ") | inflow % | wall "
@@ -117,7 +104,7 @@ def main(argv=None) -> int:
         rows.append({"variant": rm.label, **s, **x, "front_p90": rm.final["front_p90"],
                      "backflow": rm.averages["backflow"], "air_drift": rm.averages["air_along"]})
     (args.out / "variants.json").write_text(json.dumps(rows, indent=1, default=float))
-    harness.print_footer(machine, children=True)  # the children: the `kazakami run`s
+    harness.print_footer(machine)
     return 0
 
 

@@ -9,22 +9,25 @@ deleted particles and arrives with injected ones (per face), and the air's mean 
 (`u_air`). Used to find why the farfield rule's air drifts more in a longer box
 (docs/upwind.md): the explosion's momentum meets the x+ face, which sends it back.
 
-    python benchmarks/momentum_budget.py fig9a --resolution 0.4
-    python benchmarks/momentum_budget.py fig9d --resolution 0.4 --at 1,3,5,7,10
+    python studies/momentum_budget.py fig9a --resolution 0.4
+    python studies/momentum_budget.py fig9d --resolution 0.4 --at 1,3,5,7,10
+
+Backs docs/history/upwind.md, "Why a longer box drifts more", and docs/upwind.md, "How the
+default measures" (what cannot be met together).
 """
 
 from __future__ import annotations
 
 import argparse
 
-import harness
 import numpy as np
+from study_plan import harness
 
 FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
 
 
 class Budget:
-    """Wraps a Simulation's stages to tally the x-momentum each one changes."""
+    """A `Simulation.clock` that tallies the x-momentum each stage changes."""
 
     def __init__(self, sim):
         from kazakami.particles import WALL
@@ -33,55 +36,55 @@ class Budget:
         self.totals = dict(emit=0.0, force=0.0, imp_lo=0.0, imp_hi=0.0)
         self.out = np.zeros(6)
         self.into = np.zeros(6)
-        emit, damp = sim._emit, sim.impedance.damp if sim.impedance else None
-        bound, integrate_step = sim._apply_boundaries, sim.step
         p = sim.particles
 
         def momentum():
             n = p.n
             return float((p.mass[:n] * p.velocity[:n, 0] * (p.kind[:n] != WALL)).sum())
 
-        def tallied_emit():
+        def emit(run):
             before = momentum()
-            emit()
+            run()
             self.totals["emit"] += momentum() - before
 
-        def tallied_damp(particles, dt):
+        def before_integrate(run):  # the farfield rule's face impedance
             n = p.n
             before = p.velocity[:n, 0].copy()
-            damp(particles, dt)
+            run()
             dp = p.mass[:n] * (p.velocity[:n, 0] - before)
             low = p.position[:n, 0] < 0.5 * sim.box[0]
             self.totals["imp_lo"] += float(dp[low].sum())
             self.totals["imp_hi"] += float(dp[~low].sum())
 
-        def tallied_boundaries(dt):
+        def boundaries(run):
             n0 = p.n
             ids, fluid0 = p.id[:n0].copy(), p.kind[:n0] != WALL
             px = p.mass[:n0] * p.velocity[:n0, 0]
             x = p.position[:n0]
             nearest = np.argmin(np.c_[x[:, 0], sim.box[0] - x[:, 0], x[:, 1], sim.box[1] - x[:, 1],
                                       x[:, 2], sim.box[2] - x[:, 2]], axis=1)
-            events = bound(dt)
+            run()
             gone = fluid0 & ~np.isin(ids, p.id[: p.n])
             new = ~np.isin(p.id[: p.n], ids)
             px_new = p.mass[: p.n] * p.velocity[: p.n, 0]
             for f in range(6):
                 self.out[f] += px[gone & (nearest == f)].sum()
                 self.into[f] += px_new[new & (p.inflow_face[: p.n] == f)].sum()
-            return events
+
+        tallies = {"emit": emit, "before_integrate": before_integrate, "boundaries": boundaries}
+
+        def clock(name, run):
+            tallies.get(name, lambda run: run())(run)
 
         def tallied_step():
             before = momentum()
-            record = integrate_step()
+            record = sim.step()
             self._force_step(momentum() - before)
             return record
 
         self._last = dict(self.totals)
         self._last_io = 0.0
-        sim._emit, sim._apply_boundaries = tallied_emit, tallied_boundaries
-        if damp is not None:
-            sim.impedance.damp = tallied_damp
+        sim.clock = clock
         self.step = tallied_step
 
     def _force_step(self, change):

@@ -6,14 +6,16 @@ at rest and at the times `--at` of its run, `omega_max`, the step at the edge, t
 limit's step at the scene's `c_stiff`, `omega_max dt` there, the `c_stiff` that would reach the
 edge, and `omega_max^2` over the limit's scalar bound `max 2K/m`.
 
-    python benchmarks/stiffness_spectrum.py fig9a --resolution 0.4 --at 0 1 3
+    python studies/stiffness_spectrum.py fig9a --resolution 0.4 --at 0 1 3
+
+Backs docs/model.md, "Step limits, and the measurements that chose them".
 """
 
 from __future__ import annotations
 
 import argparse
 
-import harness
+from study_plan import harness
 
 from kazakami import Simulation, load_scene
 from kazakami.analysis.spectrum import stability_edge

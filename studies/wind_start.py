@@ -9,18 +9,21 @@ core = the air at least 1 unit from every face), and at the end the air count ag
 `N_air_init` and the injections per face. Used to find why the FCC start lost the wind under
 the paper's cap and what cap it needs (`kazakami/settle/packing.py`, docs/upwind.md).
 
-    python benchmarks/wind_start.py                      # both packings, 0.2 s
-    python benchmarks/wind_start.py --packing fcc --duration 6 --seed 2
-    python benchmarks/wind_start.py --packing fcc --duration 4 --cap 1.0 --wind 1.5,1.5 \
+    python studies/wind_start.py                      # both packings, 0.2 s
+    python studies/wind_start.py --packing fcc --duration 6 --seed 2
+    python studies/wind_start.py --packing fcc --duration 4 --cap 1.0 --wind 1.5,1.5 \
         --variant smoothed
+
+Backs docs/history/upwind.md, "A steady wind" and "The default atmosphere (the crystal) and the
+cap".
 """
 
 from __future__ import annotations
 
 import argparse
 
-import harness
 import numpy as np
+from study_plan import harness
 
 OPEN = ("x-", "x+", "y+", "z-", "z+")
 

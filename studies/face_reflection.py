@@ -15,16 +15,19 @@ the faces, against the same pulse in a tube three times as long whose faces it h
 - `P/P0`: its x-momentum against the start (+1: as a fixed pressure, -1: as a wall, 0: gone);
 - the sound speed from the time the pulse reaches x+, against `s sqrt(c_int / (2 r m))`.
 
-    python benchmarks/face_reflection.py
-    python benchmarks/face_reflection.py --faces outflow,1,3 --amplitude 2
+    python studies/face_reflection.py
+    python studies/face_reflection.py --faces outflow,1,3 --amplitude 2
+
+Backs docs/model.md, "Boundaries (§4, §5)", and docs/history/upwind.md, "The face impedance
+integrated exactly, and its factor" and "A fixed-pressure open face".
 """
 
 from __future__ import annotations
 
 import argparse
 
-import harness
 import numpy as np
+from study_plan import harness
 
 SIDES = dict.fromkeys(("y-", "y+", "z-", "z+"), "periodic")
 

@@ -9,8 +9,11 @@ spread of any group with two seeds or more; for the discrepancy it is the larges
 discrepancy between a group's seeds and its first seed, measured over the same region. A group
 **agrees** with the reference on a metric when their means differ by at most the floor.
 
-    python benchmarks/upwind_criteria.py --reference far9-s1 \\
+    python studies/upwind_criteria.py --reference far9-s1 \\
         --group default=def9a-s1,def9a-s2,def9a-s3 --group paper=pap9a-s1,pap9a-s2,pap9a-s3
+
+Backs docs/upwind.md, "How the default measures", and docs/history/upwind.md, "Which rule wins
+(issue 13)".
 """
 
 from __future__ import annotations

@@ -9,7 +9,10 @@ u_n` at its speed `|u_t|`, §4.4). A pending particle feels nothing, so that is 
 pushes through the face layer unopposed. Used to show why the paper's upwind rule takes more
 steps than Table 1 (docs/reproduction.md).
 
-    python benchmarks/face_churn.py runs/fig9a-upwind [--every 5]
+    python studies/face_churn.py runs/fig9a-upwind [--every 5]
+
+Backs docs/history/reproduction.md, "Whole runs at full resolution (issue 12)" (how the clones
+stir the faces).
 """
 
 from __future__ import annotations
@@ -17,8 +20,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import harness
 import numpy as np
+from study_plan import harness
 
 from kazakami.boundaries import open_faces
 from kazakami.io.frames import has_air, list_frames, read_frame

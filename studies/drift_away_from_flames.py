@@ -7,7 +7,9 @@ mean velocity along +x of the non-pending air in the first run's box, and of the
 voxels with no flame within k voxels (k = 0, 1, 2, 4). Runs are laid over the first one at
 their first explosion (as `--align explosion`).
 
-    python benchmarks/drift_away_from_flames.py runs/fig9a runs/fig9d runs/fig9-far
+    python studies/drift_away_from_flames.py runs/fig9a runs/fig9d runs/fig9-far
+
+Backs docs/upwind.md, "How the default measures" (the drift of domain (d)).
 """
 
 from __future__ import annotations
@@ -15,9 +17,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import harness
 import numpy as np
 from scipy.ndimage import binary_dilation
+from study_plan import harness
 
 from kazakami.analysis.runs import Run, read_run
 from kazakami.io.frames import has_air, read_frame
