@@ -10,7 +10,7 @@ over each step (its rate times a step is several, where a force would overshoot 
 A wind at the far-field speed passes freely. Hot gas leaving through the top face (y+) under
 buoyancy is left alone: its buoyancy carries it on outside, where the still air of this model
 is not what it meets.
-docs/upwind.md gives the measurements that chose it and its factor.
+docs/history/upwind.md gives the measurements that chose it and its factor.
 """
 
 from __future__ import annotations

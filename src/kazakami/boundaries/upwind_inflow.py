@@ -19,14 +19,14 @@ Variants (`[boundary.upwind] variant`):
 - `"farfield"` (default, issue 13): `"smoothed"` plus the face impedance of
   `boundaries.impedance` (the open faces answer a flow through them as the outside air would).
   Against a far-boundary reference it keeps a lateral explosion's flames and stops the box
-  drifting, where "smoothed" blows them out (docs/upwind.md). Its cap is 1.05 (a diagonal wind
-  overfills the crystal to 1.076 under 1.1).
+  drifting, where "smoothed" blows them out (docs/upwind.md, docs/history/upwind.md). Its cap
+  is 1.05 (a diagonal wind overfills the crystal to 1.076 under 1.1).
 - `"smoothed"` (SPEC §5 [choice]): (a) the exclusion counts *any* particle (fluid, pending or
   wall), and (b) the candidate's neighbour-averaged velocity (pair pass `u_avg`) replaces `u_i`
   in the inward-speed test, the back-trace and the injected velocity, which damps the paper
   rule's ratchet in a steady wind; (c) `rho_0` is the median number density of the air at
   t = 0, (d) the exclusion radius is 0.95 `2 r c_dis` and (e) the cap is `1.1 N_air_init`
-  (docs/upwind.md, history).
+  (docs/history/upwind.md).
 - `"paper"`: exactly the steps above (exclusion 1, cap 1, the lattice's `rho_0`).
 """
 

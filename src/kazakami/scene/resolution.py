@@ -3,7 +3,7 @@
 A factor `f` makes every particle `1/f^3` times heavier, so that radius and lattice spacing
 grow by `1/f` and the particle count falls by about `f^3`. The rest is scaled so that the
 dimensionless numbers the flow depends on stay as they are wherever they can (SPEC §3;
-`docs/reproduction.md` measures how well a preview predicts the full run):
+`docs/history/reproduction.md` measures how well a preview predicts the full run):
 
 - `air.mass` and every explosion's `mass` times `f^-3`; explosion `count` times `f^3`
   (rounded, at least 1): the same mass and volume of flame;

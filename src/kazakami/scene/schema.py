@@ -180,10 +180,10 @@ SETTINGS = {
 }
 
 
-SMOOTHED_EXCLUSION = 0.95  # measured: see docs/upwind.md
-SMOOTHED_CAP = 1.1  # a safety net: the rule itself held 1.03-1.07 (docs/upwind.md)
+SMOOTHED_EXCLUSION = 0.95  # measured: see docs/history/upwind.md
+SMOOTHED_CAP = 1.1  # a safety net: the rule itself held 1.03-1.07 (docs/history/upwind.md)
 FARFIELD_CAP = 1.05  # a diagonal wind fills the crystal to 1.076 in its first second otherwise
-FARFIELD_IMPEDANCE = 10.0  # measured against the far-boundary reference (docs/upwind.md)
+FARFIELD_IMPEDANCE = 10.0  # measured against the far-boundary reference (docs/history/upwind.md)
 
 
 class Upwind(_Table):

@@ -30,7 +30,7 @@ box (8 x 5 x 8, u = (2, 0, 0), 3 s; `python studies/wind_start.py --cap 1.0`): w
 paper's cap (`N_air_init`) the crystal's core wind ended at -0.32 (26 injections on the upstream
 face x-, 3,571 on x+); the disordered packing's wind died too when its cap was lowered 2% or 4%
 below its own count (0.58 and 0.06). So the smoothed upwind variant may fill the box above
-`N_air_init` (its cap, `[boundary.upwind] cap`, is 1.1; docs/upwind.md): the crystal's count
+`N_air_init` (its cap, `[boundary.upwind] cap`, is 1.1; docs/history/upwind.md): the crystal's count
 rises by 6-7% and stops there by itself, and the wind holds (core wind 1.49-1.68 at 3 s over
 three seeds). Denser crystals were no way out (16 x 8 x 16 box): at 0.90 of the lattice the
 faces sit at the support's limit and the wind still died (0.53 at 3 s) under the paper's cap; at
@@ -38,7 +38,7 @@ faces sit at the support's limit and the wind still died (0.53 at 3 s) under the
 layers leave (791-2,596 evaluations, ending at 0.876-0.900 of the lattice).
 The crystal is as quiet as the disordered packing (`tests/test_settle.py`). It holds a rising
 plume back somewhat: in Fig. 8 (resolution 0.4) the flame front at 10 s is 12-22% lower than in
-the disordered atmosphere (two seeds each; docs/upwind.md).
+the disordered atmosphere (two seeds each; docs/history/upwind.md).
 """
 
 from __future__ import annotations
