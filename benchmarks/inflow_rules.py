@@ -15,8 +15,8 @@ import harness
 import numpy as np
 
 from kazakami.boundaries import StepContext
-from kazakami.boundaries.faces import FACE_INDEX, place_at_distance
 from kazakami.boundaries.fixed_inflow import FixedInflow
+from kazakami.faces import FACE_INDEX, place_at_distance
 from kazakami.lattice import lattice_for
 from kazakami.particles import AIR, Particles
 from kazakami.physics.pair_pass import PairResult
