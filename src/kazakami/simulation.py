@@ -141,6 +141,7 @@ class Simulation:
         self.rules = build_rules(scene, self.lattice)
         self.wall_face = support_faces(self.rules)  # the wall support's (taken in `integrate`)
         self.sources = [FlameSource(e) for e in scene.explosion]
+        self.grid = None  # the cell grid of the last bin stage
         self.pair = PairResult(0)
         self.work = StepWork()
         self.settle = SettleSummary()
@@ -160,7 +161,6 @@ class Simulation:
     def _initial_particles(self, cache_dir, progress) -> Particles:
         air_pos, wall_pos = self.lattice.positions()
         if self.scene.air.settle == "fire":
-
             result = settle_atmosphere(self.scene, self.lattice, self.rng, cache_dir=cache_dir,
                                        progress=progress)
             air_pos, wall_pos = result.air_position, result.wall_position
@@ -185,7 +185,7 @@ class Simulation:
             rule.start(StartContext(self.particles, pair))
 
     def _bin_and_pair_pass(self) -> None:
-        """Stages 3–4."""
+        """The bin and pair_pass stages (also run at t = 0 when a rule needs them)."""
         self._bin()
         self._pair_pass()
 

@@ -102,7 +102,6 @@ def render_run(
 
 
 def _render_on(executor, todo, settings, rdir: Path, progress: bool) -> None:
-
     render_png(*todo[0], settings)  # here first: the kernels compiled into numba's cache
     tasks = [Task(png.stem, render_png, (src.absolute(), png.absolute(), settings))
              for src, png in todo[1:]]
