@@ -32,6 +32,8 @@ __all__ = [*_EXPORTS, "__version__"]
 
 
 def __getattr__(name: str):
+    """The public names, imported on first use: `import kazakami` loads neither numba nor
+    pydantic."""
     if name not in _EXPORTS:
         raise AttributeError(f"module 'kazakami' has no attribute {name!r}")
     import importlib

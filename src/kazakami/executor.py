@@ -9,10 +9,14 @@ its arguments; it must be safe to run again (Dask reruns the task of a worker th
 
 Numba threads: a task in a pool of `jobs` processes gets `cores // jobs` threads; on Dask, a
 task gets its host's cores divided by the Dask threads of all workers on that host.
+
+numba and dask (an optional dependency) are imported inside the functions that use them: the
+CLI and a local executor start without them.
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import uuid
 from collections.abc import Callable, Sequence
@@ -112,8 +116,6 @@ class LocalPool(Executor):
         self.threads = max(1, (os.cpu_count() or 1) // jobs)
 
     def run(self, tasks, *, desc="tasks", progress=True):
-        import multiprocessing
-
         tasks = _heaviest_first(tasks)
         pool = ProcessPoolExecutor(max_workers=self.jobs,
                                    mp_context=multiprocessing.get_context("spawn"))

@@ -8,7 +8,7 @@ from itertools import pairwise
 from pathlib import Path
 
 from ..analysis import compare_runs, write_report
-from ..scene.paper import table1
+from ..scene.paper import SETTING_NAMES, table1
 from .plans import SETTING_LABELS, Experiment, setting_of
 
 CLAIMS_FILE = "paper.md"
@@ -145,9 +145,7 @@ def _fig9_claims(runs: dict) -> list[str]:
 def plot_by_domain(plan: Experiment, result, path: Path) -> Path:
     """Discrepancy, backflow and final flame front (p90) against the domain length, one line
     per setting: the figure's argument in one picture."""
-    from matplotlib.figure import Figure
-
-    from ..scene.paper import SETTING_NAMES
+    from matplotlib.figure import Figure  # heavy: loaded only to draw the plot
 
     runs = {r.label: r for r in result.runs}
     fig = Figure(figsize=(10.0, 3.3), dpi=110, layout="constrained")

@@ -9,6 +9,9 @@ defaults (a settled atmosphere, the `farfield` upwind variant).
 
 from __future__ import annotations
 
+import json
+from importlib import resources
+
 SETTING_NAMES = ("inflow", "periodic", "upwind")
 
 #: Table 1's rows in its order: (figure label as in the table, built-in scene name).
@@ -32,9 +35,6 @@ def apply_paper_rules(raw: dict, setting: str) -> dict:
 def table1() -> list[dict]:
     """The rows of the paper's Table 1 (`table1.json`: counts, steps, seconds, sizes), each with
     its built-in scene name under `"scene"`."""
-    import json
-    from importlib import resources
-
     rows = json.loads((resources.files(__package__) / "table1.json").read_text())["rows"]
     names = dict(TABLE1_RUNS)
     return [{**row, "scene": names[row["figure"]]} for row in rows]
