@@ -131,16 +131,16 @@ def test_other_shared_inputs_are_refused(grown, capsys):
 
 
 def test_a_failed_run_fails_the_sweep_and_the_others_finish(tmp_path, monkeypatch, capsys):
-    from kazakami import runner
+    from kazakami.experiment import execute
 
-    run_scene = runner.run_scene
+    run_scene = execute.run_scene
 
     def fails_for_seed_2(scene, out, **kwargs):
         if scene.scene.seed == 2:
             raise FloatingPointError("the step blew up")
         return run_scene(scene, out, **kwargs)
 
-    monkeypatch.setattr(runner, "run_scene", fails_for_seed_2)
+    monkeypatch.setattr(execute, "run_scene", fails_for_seed_2)  # where run_one looks it up
     out = tmp_path / "sweep"
     assert main(["sweep", "demo", "--seeds", "2", "-o", str(out), *TINY]) == 1
     assert capsys.readouterr().err == ("kazakami: error: 1 of 2 runs failed: seed=2: "

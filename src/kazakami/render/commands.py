@@ -2,20 +2,21 @@
 
 The main CLI calls :func:`register` with its argparse subparsers object.
 Each subcommand sets ``func(args) -> int``; bad input (missing folder, no
-frames, bad ``--frames``, bad settings) raises :class:`RenderError`, which the
-CLI answers with one clear message on stderr and status 2 (``cli_errors``).
-The renderer itself is imported inside the commands, for the CLI's start-up
-time (a command loads only what it runs).
+frames, bad ``--frames``, bad settings) prints one clear message to stderr
+and returns 2 instead of raising. The renderer itself is imported inside the
+commands, for the CLI's start-up time (a command loads only what it runs).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 from ..io.run_reader import read_run
 from .errors import RenderError
 
+BAD_INPUT = 2
 VIEWS = ("front", "side", "top", "oblique")
 
 RENDER_HELP = """\
@@ -98,6 +99,13 @@ def _camera_updates(spec: str | None) -> dict:
     )
 
 
+def _fail(cmd: str, exc: Exception) -> int:
+    """Bad input: one line on stderr and status 2, as `kazakami.cli_errors` answers it (this
+    module is registered by the CLI and does not import it)."""
+    print(f"kazakami: error: {exc}", file=sys.stderr)
+    return BAD_INPUT
+
+
 def _settings_for(args, base):
     from .run import override
 
@@ -123,26 +131,29 @@ def _settings_for(args, base):
 
 
 def run_render(args) -> int:
-    from ..executor import executor_from_args
+    from ..executor import ExecutorError, executor_from_args
     from ..size_guard import check_image
     from .run import render_run
 
-    executor = executor_from_args(args)
-    info = read_run(args.out)
-    settings = _settings_for(args, info.settings)
-    check_image(args.width or settings.width, args.height or settings.height,
-                "--width/--height: one image")
-    paths = render_run(
-        args.out,
-        settings=settings,
-        frames=args.frames,
-        width=args.width,
-        height=args.height,
-        movie=not args.no_movie,
-        progress=not args.quiet,
-        skip_existing=args.skip_existing,
-        executor=executor,
-    )
+    try:
+        executor = executor_from_args(args)
+        info = read_run(args.out)
+        settings = _settings_for(args, info.settings)
+        check_image(args.width or settings.width, args.height or settings.height,
+                    "--width/--height: one image")
+        paths = render_run(
+            args.out,
+            settings=settings,
+            frames=args.frames,
+            width=args.width,
+            height=args.height,
+            movie=not args.no_movie,
+            progress=not args.quiet,
+            skip_existing=args.skip_existing,
+            executor=executor,
+        )
+    except (RenderError, ExecutorError) as exc:
+        return _fail("render", exc)
     if not args.quiet:
         where = paths[0].parent if paths else args.out
         movie = "" if args.no_movie else f" and {args.out.rstrip('/')}/movie.mp4"
@@ -153,22 +164,25 @@ def run_render(args) -> int:
 def run_sheet(args) -> int:
     from .sheet import contact_sheet
 
-    settings = None
-    if any(v is not None
-           for v in (args.camera, args.fov, args.voxel_size, args.exposure, args.hot_air)):
-        settings = _settings_for(args, read_run(args.runs[0]).settings)
-    labels = [s.strip() for s in args.labels.split(",")] if args.labels else None
-    out = contact_sheet(
-        args.runs,
-        args.frames,
-        args.output,
-        settings=settings,
-        width=args.tile_width,
-        height=args.tile_height,
-        labels=labels,
-        rerender=args.rerender,
-        progress=not args.quiet,
-    )
+    try:
+        settings = None
+        if any(v is not None
+               for v in (args.camera, args.fov, args.voxel_size, args.exposure, args.hot_air)):
+            settings = _settings_for(args, read_run(args.runs[0]).settings)
+        labels = [s.strip() for s in args.labels.split(",")] if args.labels else None
+        out = contact_sheet(
+            args.runs,
+            args.frames,
+            args.output,
+            settings=settings,
+            width=args.tile_width,
+            height=args.tile_height,
+            labels=labels,
+            rerender=args.rerender,
+            progress=not args.quiet,
+        )
+    except RenderError as exc:
+        return _fail("sheet", exc)
     if not args.quiet:
         print(f"wrote {out}")
     return 0
