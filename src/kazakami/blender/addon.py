@@ -19,10 +19,8 @@ VENDORED = {  # name in vendor/ -> kazakami's module
     "camera.py": KAZAKAMI / "render" / "camera.py",
     "blender_volume.py": KAZAKAMI / "export" / "blender_volume.py",
 }
-# camera.py imports CameraSettings from its sibling for a type hint only; the add-on passes
-# the [render.camera] table as attributes (run_folder.camera_settings)
-SETTINGS_STUB = '"""camera.py\'s type hint; the add-on reads the [render.camera] table."""\n' \
-                "CameraSettings = object\n"
+# camera.py imports CameraSettings for a type hint only (under TYPE_CHECKING); the add-on
+# passes the [render.camera] table as attributes (run_folder.camera_settings)
 
 
 def write_addon(folder) -> Path:
@@ -33,7 +31,6 @@ def write_addon(folder) -> Path:
     vendor = target / "vendor"
     vendor.mkdir(exist_ok=True)
     (vendor / "__init__.py").write_text('"""Copies of kazakami modules (addon.py)."""\n')
-    (vendor / "settings.py").write_text(SETTINGS_STUB)
     for name, source in VENDORED.items():
         shutil.copyfile(source, vendor / name)
     return target

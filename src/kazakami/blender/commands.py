@@ -18,7 +18,7 @@ def run_cycles(args, settings, executor) -> int:
     flags applied) and the `executor` of --dask/--scheduler."""
     from ..executor import ExecutorError
     from ..export import ExportError, MissingLibrary
-    from ..render.frames import RenderError
+    from ..render.errors import RenderError
     from .cycles import DEFAULT_SAMPLES, BlenderFailed, render_run_cycles
     from .locate import NoBlender, find_blender
 

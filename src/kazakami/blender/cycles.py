@@ -20,10 +20,10 @@ from pathlib import Path
 
 from ..progress import progress_bar
 from ..render.camera import make_camera
-from ..render.frames import load_frame, read_run
+from ..io.run_reader import load_frame, read_run
 from ..render.movie import write_movie
 from ..render.run import override, resolve_frames
-from ..render.settings import RenderSettings
+from ..scene.render_settings import RenderSettings
 from .addon import write_addon
 from .kazakami_run.run_folder import camera_pose
 from .locate import Blender

@@ -15,10 +15,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .settings import CameraSettings
+if TYPE_CHECKING:  # a hint only: the Blender add-on ships this module alone (blender/addon.py)
+    from ..scene.render_settings import CameraSettings
 
 # (azimuth, elevation) in degrees of the direction from the target toward the
 # eye for the automatic views; azimuth 0 = the z- side, 90 = the x- side.

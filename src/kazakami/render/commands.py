@@ -3,16 +3,20 @@
 The main CLI calls :func:`register` with its argparse subparsers object.
 Each subcommand sets ``func(args) -> int``; bad input (missing folder, no
 frames, bad ``--frames``, bad settings) prints one clear message to stderr
-and returns 2 instead of raising.
+and returns 2 instead of raising. The renderer itself is imported inside the
+commands, for the CLI's start-up time (a command loads only what it runs).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import sys
 
-from .frames import RenderError, read_run
+from ..io.run_reader import read_run
+from .errors import RenderError
 
+BAD_INPUT = 2
 VIEWS = ("front", "side", "top", "oblique")
 
 RENDER_HELP = """\
@@ -97,9 +101,10 @@ def _camera_updates(spec: str | None) -> dict:
 
 
 def _fail(cmd: str, exc: Exception) -> int:
-    from ..cli_errors import BAD_INPUT, error
-
-    return error(str(exc), BAD_INPUT)
+    """Bad input: one line on stderr and status 2, as `kazakami.cli_errors` answers it (this
+    module is registered by the CLI and does not import it)."""
+    print(f"kazakami: error: {exc}", file=sys.stderr)
+    return BAD_INPUT
 
 
 def _settings_for(args, base):

@@ -3,7 +3,7 @@
 A factor `f` makes every particle `1/f^3` times heavier, so that radius and lattice spacing
 grow by `1/f` and the particle count falls by about `f^3`. The rest is scaled so that the
 dimensionless numbers the flow depends on stay as they are wherever they can (SPEC §3;
-`docs/reproduction.md` measures how well a preview predicts the full run):
+`docs/history/reproduction.md` measures how well a preview predicts the full run):
 
 - `air.mass` and every explosion's `mass` times `f^-3`; explosion `count` times `f^3`
   (rounded, at least 1): the same mass and volume of flame;
@@ -26,6 +26,7 @@ slightly, since it holds whole spacings (`kazakami info --resolution f` shows it
 
 from __future__ import annotations
 
+from .errors import SceneError
 from .schema import Scene
 
 # exponents of f in the scaling of the model's constants (see the module docstring)
@@ -34,8 +35,6 @@ SCALING = {"mass": -3, "count": 3, "c_int": -2, "c_vis": -1, "c_con": 2}
 
 def at_resolution(scene: Scene, f: float) -> Scene:
     """`scene` coarsened by the factor `f` (see the module docstring); `f = 1` returns it."""
-    from .loader import SceneError
-
     try:
         f = float(f)
     except (TypeError, ValueError):

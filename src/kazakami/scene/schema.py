@@ -19,12 +19,11 @@ from pydantic import (
     model_validator,
 )
 
+from ..faces import FACE_NAMES, PARTNER
 from ..numbers import STRICT_NUMBERS, check_number
-from ..render.settings import RenderSettings
+from .render_settings import RenderSettings
 
 SCHEMA_VERSION = 1
-FACE_NAMES = ("x-", "x+", "y-", "y+", "z-", "z+")
-PARTNER = {"x-": "x+", "x+": "x-", "y-": "y+", "y+": "y-", "z-": "z+", "z+": "z-"}
 
 
 def _vec3(value):
@@ -185,10 +184,10 @@ SETTINGS = {
 }
 
 
-SMOOTHED_EXCLUSION = 0.95  # measured: see docs/upwind.md
-SMOOTHED_CAP = 1.1  # a safety net: the rule itself held 1.03-1.07 (docs/upwind.md)
+SMOOTHED_EXCLUSION = 0.95  # measured: see docs/history/upwind.md
+SMOOTHED_CAP = 1.1  # a safety net: the rule itself held 1.03-1.07 (docs/history/upwind.md)
 FARFIELD_CAP = 1.05  # a diagonal wind fills the crystal to 1.076 in its first second otherwise
-FARFIELD_IMPEDANCE = 10.0  # measured against the far-boundary reference (docs/upwind.md)
+FARFIELD_IMPEDANCE = 10.0  # measured against the far-boundary reference (docs/history/upwind.md)
 
 
 class Upwind(_Table):
