@@ -105,7 +105,8 @@ def main(argv=None) -> None:
     args = ap.parse_args(argv)
     frames = [int(k) for k in args.frames.split(",")]
     print("| run | " + " | ".join(f"frame {k}: front / visible" for k in frames)
-          + " | front past 49.8 | head (p99) past 49.8 | longest stall | last frame: flame T, v_x | steps |")
+          + " | front past 49.8 | head (p99) past 49.8 | longest stall"
+          + " | last frame: flame T, v_x | steps |")
     print("|---|" + "---|" * (len(frames) + 5))
     for run_dir in args.runs:
         print(row(measure(run_dir), frames), flush=True)

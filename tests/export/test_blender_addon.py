@@ -26,9 +26,9 @@ from kazakami.cli import main
 from kazakami.executor import LocalPool
 from kazakami.export import export_run
 from kazakami.io.frames import list_frames, read_frame
+from kazakami.io.run_reader import read_run
 from kazakami.render import render_frame
 from kazakami.render.camera import make_camera
-from kazakami.io.run_reader import read_run
 from kazakami.render.run import override
 
 HERE = Path(__file__).parent

@@ -18,9 +18,9 @@ from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..io.run_reader import load_frame, read_run
 from ..progress import progress_bar
 from ..render.camera import make_camera
-from ..io.run_reader import load_frame, read_run
 from ..render.movie import write_movie
 from ..render.run import override, resolve_frames
 from ..scene.render_settings import RenderSettings
