@@ -10,6 +10,13 @@ one.
 
     python benchmarks/full_run.py demo --duration 0.3
     python benchmarks/full_run.py fig9a-upwind --resolution 0.4 --duration 2 -o /tmp/r --json r.json
+    python benchmarks/full_run.py benchmarks/scenes/fig9a_a71bc76.toml --baseline a71bc76
+
+With `--baseline COMMIT` the script runs the scene twice per round in subprocesses, once with
+COMMIT's code (its `src/`, extracted beside the checkout: `harness.baseline`) and once with the
+checkout's, alternating which goes first, and prints the ratio of their stepping times (the run
+loop, frames written, the settle excluded), step counts and wall corrections. Each side first
+runs a short `demo` so that numba's cache of its code is warm.
 
 A Table 1 run (`fig9a-upwind`, ...) is compared with its own row; a bare domain name (`fig9a`,
 kazakami's defaults) with the row of the paper's upwind run of that domain. The paper timed
@@ -20,11 +27,15 @@ scene's whole duration is comparable, and then only across machines.
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
 import harness
+from harness.baseline import baseline_env, baseline_src, resolve
 from step_stages import StageTimer
 
 BAD_INPUT, FAILURE = 2, 1  # as `kazakami run`
@@ -155,6 +166,67 @@ def print_report(r: dict) -> None:
                                         "--set differ): not comparable"))
 
 
+def _child(argv: list[str], src: Path | None, json_path: str | None) -> dict | None:
+    """Run this script on `argv` in a subprocess with the code of `src` (None: the
+    checkout's); its figures, or None where it failed."""
+    cmd = [sys.executable, os.path.abspath(__file__), *argv]
+    if json_path is not None:
+        cmd += ["--json", json_path]
+    proc = subprocess.run(cmd, env=baseline_env(src), check=False)
+    if proc.returncode != 0 or json_path is None:
+        return None
+    with open(json_path) as f:
+        return json.load(f)
+
+
+def compare(args, argv: list[str]) -> int:
+    """`--baseline`: the scene with the baseline's code and the checkout's, `--rounds` times,
+    alternating which runs first; prints both and their ratio."""
+    sha = resolve(args.baseline)
+    src = baseline_src(sha)
+    sides = {f"baseline {sha[:8]}": src, "checkout": None}
+    machine = harness.print_header(f"full run against baseline {sha[:8]} ({src}): "
+                                   f"{' '.join(argv)}, {args.rounds} round(s)")
+    if not args.no_warmup:
+        for name, s in sides.items():
+            print(f"\n--- warm-up ({name}): demo, 0.05 s", flush=True)
+            _child(["demo", "--duration", "0.05"], s, None)
+    results = {name: [] for name in sides}
+    with tempfile.TemporaryDirectory(prefix="kazakami-full-run-cmp-") as tmp:
+        for k in range(args.rounds):
+            order = list(sides) if k % 2 == 0 else list(sides)[::-1]
+            for name in order:
+                print(f"\n--- round {k + 1}: {name}", flush=True)
+                r = _child(argv, sides[name], str(Path(tmp) / f"{k}-{len(results[name])}.json"))
+                if r is None:
+                    print(f"full_run: error: the {name} run failed", file=sys.stderr)
+                    return FAILURE
+                results[name].append(r)
+    print("\n" + f"{'':22}{'steps':>8}{'stepping s':>12}{'in step() s':>12}{'M p-steps/s':>12}"
+          f"{'wall corr.':>11}{'peak B/p':>9}{'other cores':>12}")
+    for name, rs in results.items():
+        for r in rs:
+            mem = r["memory"]["peak_above_baseline_bytes_per_particle"]
+            oc = r["other_cores"]
+            print(f"{name:22}{r['log']['steps']:8,}{r['wall_s']:12.1f}{r['in_step_s']:12.1f}"
+                  f"{r['particle_steps_per_s'] / 1e6:12.2f}{r['log']['wall_corrections']:11,}"
+                  f"{'?' if mem is None else format(mem, '.0f'):>9}"
+                  f"{'?' if oc is None else format(oc, '.2f'):>12}")
+    base, new = results.values()
+    ratio = harness.median([r["wall_s"] for r in base]) / harness.median([r["wall_s"] for r in new])
+    in_step = (harness.median([r["in_step_s"] for r in base])
+               / harness.median([r["in_step_s"] for r in new]))
+    steps = harness.median([r["log"]["steps"] for r in new]) / harness.median(
+        [r["log"]["steps"] for r in base])
+    print(f"\nstepping time, baseline / checkout: {ratio:.3f}x (in step(): {in_step:.3f}x); "
+          f"steps, checkout / baseline: {steps:.4f}")
+    harness.print_footer(machine, children=True)
+    harness.write_json(args.json, {"baseline": sha, "rounds": args.rounds, "argv": argv,
+                                   "ratio_stepping": ratio, "ratio_in_step": in_step,
+                                   "steps_ratio": steps, "runs": results, "machine": machine})
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -169,7 +241,25 @@ def main(argv=None) -> int:
                     help="run folder; refused if it holds a run (default: a temporary folder, "
                          "deleted at the end)")
     ap.add_argument("--json", metavar="PATH", help="also write the figures as JSON ('-': stdout)")
+    ap.add_argument("--baseline", metavar="COMMIT",
+                    help="also run COMMIT's code beside the checkout's and print the ratio")
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="with --baseline: runs of each, alternating which goes first")
+    ap.add_argument("--no-warmup", action="store_true",
+                    help="with --baseline: skip the short demo run that warms numba's cache")
     args = ap.parse_args(argv)
+    if args.baseline:
+        if args.output:
+            print("full_run: error: --baseline runs into temporary folders: leave -o out",
+                  file=sys.stderr)
+            return BAD_INPUT
+        child = [args.scene]
+        for flag, value in (("--resolution", args.resolution), ("--duration", args.duration)):
+            if value is not None:
+                child += [flag, str(value)]
+        for kv in args.set:
+            child += ["--set", kv]
+        return compare(args, child)
 
     from kazakami.cli import _load  # the scene exactly as `kazakami run` loads it
     from kazakami.io.output_folder import OutputFolderError, holds_run
@@ -201,6 +291,9 @@ def main(argv=None) -> int:
     comparable = args.resolution in (None, 1.0) and args.duration is None and not args.set
     report["paper"] = paper_comparison(report, args.scene, comparable)
     report["code"] = harness.code_fingerprint(skip=())
+    import kazakami
+
+    report["code"]["package"] = str(Path(kazakami.__file__).resolve().parent)
     print_report(report)
     harness.print_footer(machine)
     harness.write_json(args.json, {**report, "machine": machine, "args": vars(args)})
