@@ -29,7 +29,7 @@ from .io.checkpoint import (
     write_checkpoint,
     write_state,
 )
-from .io.frames import FrameLayout, frame_path, write_frame
+from .io.frames import FrameLayout, FrameWriter, frame_path, write_frame
 from .io.output_folder import OutputFolderError, claim, holds_run
 from .io.steplog import StepLog
 from .progress import progress_bar
@@ -177,27 +177,28 @@ def _loop(sim, out: Path, *, progress: bool, on_started=None,
     bar = progress_bar(total=sim.n_frames, initial=sim.frame_index, unit="frame",
                        disable=not progress, dynamic_ncols=True, desc=sim.scene.scene.name)
     steps_at_start = sim.step_index
+    writer = FrameWriter(out, layout, log)  # frames and log rows, off the step loop
     try:
         with graceful_stop() as stop:
             while sim.frame_index < sim.n_frames:
                 rec = sim.step()
                 wall = time.perf_counter() - start
-                log.write(_log_row(sim, rec, wall))
                 reason = stability.check(rec, sim.particles)
+                if reason is None:
+                    for k in rec.frames:  # before the row: a row on disk implies its frames
+                        t = k / sim.scene.scene.fps
+                        writer.frame(k, sim.frame_particles(t), t, sim.step_index, sim.box)
+                writer.row(_log_row(sim, rec, wall))
                 if reason is not None:
-                    log.flush()
+                    writer.drain()
                     path = out / CHECKPOINT_DIR / f"unstable_step_{rec.step:06d}.npz"
                     write_state(path, *_state(sim, wall, digest))
                     summary.unstable = (f"{StabilityCheck.message(rec, reason)}; its state is "
                                         f"in {path}, every frame before it is intact")
                     break
                 if rec.frames:
-                    for k in rec.frames:
-                        t = k / sim.scene.scene.fps
-                        write_frame(out, k, sim.frame_particles(t), t, sim.step_index, sim.box,
-                                    layout)
-                    log.flush()
                     if any(k % every == 0 or k == sim.n_frames for k in rec.frames):
+                        writer.drain()  # a checkpoint only once the frames before it are
                         write_checkpoint(out, sim.frame_index, *_state(sim, wall, digest))
                     c = rec.counts
                     rate = (sim.step_index - steps_at_start) / max(wall - wall_offset, 1e-9)
@@ -206,13 +207,17 @@ def _loop(sim, out: Path, *, progress: bool, on_started=None,
                         f"flame={c['n_flame']} pending={c['n_pending']}", refresh=False)
                     bar.update(len(rec.frames))
                 if stop and sim.frame_index < sim.n_frames:
+                    writer.drain()
                     write_checkpoint(out, sim.frame_index, *_state(sim, wall, digest))
                     summary.interrupted = True
                     summary.stopped_by = stop.name
                     break
     finally:
         bar.close()
-        log.close()
+        try:
+            writer.close()
+        finally:
+            log.close()
     summary.steps = sim.step_index
     summary.frames = sim.frame_index
     summary.wall_time = time.perf_counter() - start

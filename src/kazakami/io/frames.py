@@ -10,10 +10,16 @@ frames in between carry `flames_only = True`. Frames are deflate-compressed (lev
 as numpy's level 6 on frames, in a third of the time) unless `compress = false`. Frames written
 before `flames_only` existed hold every particle; readers treat a missing flag as False
 (`has_air`).
+
+`FrameWriter` compresses and writes frames in a background thread, off the step loop (zlib and
+file writes release the GIL), together with the log's rows, in the order they were given: a row
+reaches `log.csv` only after every frame handed over before it is on disk.
 """
 
 from __future__ import annotations
 
+import queue
+import threading
 import zipfile
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -77,30 +83,115 @@ def _savez_fast(f, **arrays) -> None:
                 np.lib.format.write_array(member, np.asanyarray(value), allow_pickle=False)
 
 
-def write_frame(out: Path, index: int, particles, time: float, step: int, box,
-                layout: FrameLayout = FrameLayout()) -> Path:
+def frame_arrays(particles, index: int, time: float, step: int, box,
+                 layout: FrameLayout = FrameLayout()) -> dict[str, np.ndarray]:
+    """The fields of frame `index`, copied out of `particles` (which may change afterwards)."""
     p = particles
-    path = frame_path(out, index)
-    path.parent.mkdir(parents=True, exist_ok=True)
     with_air = layout.has_air(index)
     rows = slice(None) if with_air else p.kind == FLAME
-    save = _savez_fast if layout.compress else np.savez
+    return dict(
+        position=p.position[rows].astype(np.float32),
+        velocity=p.velocity[rows].astype(np.float32),
+        temperature=p.temperature[rows].astype(np.float32),
+        radius=p.radius[rows].astype(np.float32),
+        kind=p.kind[rows].astype(np.uint8),
+        id=p.id[rows].astype(np.int64),
+        pending=p.pending[rows].astype(bool),
+        time=np.float64(time),
+        step=np.int64(step),
+        domain_size=np.asarray(box, np.float64),
+        flames_only=np.bool_(not with_air),
+    )
+
+
+def save_frame(out: Path, index: int, arrays: dict, compress: bool) -> Path:
+    """Write the fields of `frame_arrays` as frame `index` of `out`, atomically."""
+    path = frame_path(out, index)
+    path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_open(path) as f:
-        save(
-            f,
-            position=p.position[rows].astype(np.float32),
-            velocity=p.velocity[rows].astype(np.float32),
-            temperature=p.temperature[rows].astype(np.float32),
-            radius=p.radius[rows].astype(np.float32),
-            kind=p.kind[rows].astype(np.uint8),
-            id=p.id[rows].astype(np.int64),
-            pending=p.pending[rows].astype(bool),
-            time=np.float64(time),
-            step=np.int64(step),
-            domain_size=np.asarray(box, np.float64),
-            flames_only=np.bool_(not with_air),
-        )
+        (_savez_fast if compress else np.savez)(f, **arrays)
     return path
+
+
+def write_frame(out: Path, index: int, particles, time: float, step: int, box,
+                layout: FrameLayout = FrameLayout()) -> Path:
+    return save_frame(out, index, frame_arrays(particles, index, time, step, box, layout),
+                      layout.compress)
+
+
+class FrameWriter:
+    """Frames and log rows written by one background thread, in the order they were handed
+    over: a row reaches the log only after every frame handed over before it is on disk (the
+    log is flushed after each frame, as the run loop did). At most `pending` frames wait
+    beside the one being written (each a copy of the particles, 42 B a row). An error in the
+    thread is raised by the next call; the thread then writes nothing more."""
+
+    def __init__(self, out: Path, layout: FrameLayout, log, pending: int = 0):
+        self.out, self.layout, self.log = Path(out), layout, log
+        self._slots = threading.Semaphore(pending + 1)
+        self._queue: queue.Queue = queue.Queue()
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._work, name="kazakami-frames", daemon=True)
+        self._thread.start()
+
+    def _work(self) -> None:
+        while True:
+            task = self._queue.get()
+            try:
+                if task is None:
+                    return
+                kind, value = task
+                if self._error is not None:
+                    continue
+                if kind == "row":
+                    self.log.write(value)
+                elif kind == "frame":
+                    index, arrays = value
+                    save_frame(self.out, index, arrays, self.layout.compress)
+                    self.log.flush()
+                else:  # "sync": everything before it is written
+                    self.log.flush()
+            except BaseException as exc:  # handed to the run loop by the next call
+                self._error = exc
+            finally:
+                if task is not None and task[0] == "frame":
+                    self._slots.release()
+                elif task is not None and task[0] == "sync":
+                    value.set()
+                self._queue.task_done()
+
+    def _check(self) -> None:
+        if self._error is not None:
+            raise self._error
+
+    def row(self, row: dict) -> None:
+        self._check()
+        self._queue.put(("row", row))
+
+    def frame(self, index: int, particles, time: float, step: int, box) -> None:
+        """Copy frame `index` out of `particles` now; write it in the background."""
+        self._check()
+        self._slots.acquire()
+        try:
+            arrays = frame_arrays(particles, index, time, step, box, self.layout)
+        except BaseException:
+            self._slots.release()
+            raise
+        self._queue.put(("frame", (index, arrays)))
+
+    def drain(self) -> None:
+        """Wait until every frame and row handed over is written (the log flushed)."""
+        done = threading.Event()
+        self._queue.put(("sync", done))
+        done.wait()
+        self._check()
+
+    def close(self) -> None:
+        """Write what is still queued, stop the thread; raises the thread's error if any."""
+        if self._thread.is_alive():
+            self._queue.put(None)
+            self._thread.join()
+        self._check()
 
 
 def has_air(frame: Mapping) -> bool:
