@@ -31,14 +31,43 @@ FIELDS = {
 }
 
 
+# Fields by dtype and shape, in FIELDS order: `permute` gathers the k-th field of every group
+# in its k-th parallel loop, into the array that the (k-1)-th left free (the first into the
+# group's one scratch buffer), so that it needs no copy back and no second set of fields.
+GROUPS: dict[tuple, list[str]] = {}
+for _name, (_dtype, _shape) in FIELDS.items():
+    GROUPS.setdefault((np.dtype(_dtype).str, _shape), []).append(_name)
+
+
 @njit(parallel=True, cache=True)
-def _gather(a, order, scratch):
-    """`a[:n] = a[order]` without a temporary array: gather into `scratch`, copy back."""
+def _permute(order, position, velocity, temperature, mass, radius, kind, id_, pending,
+             inflow_face, heat_rate, heat_target, s_vec, s_scalar, s_kind, s_id, s_pending,
+             s_face):
+    """Row `i` of each field's new array is row `order[i]` of its old one (`GROUPS`): position
+    -> s_vec, velocity -> position's; temperature -> s_scalar, mass -> temperature's, radius ->
+    mass's, heat_rate -> radius's, heat_target -> heat_rate's; the byte and integer fields
+    each into their own scratch. Five parallel loops instead of two per field."""
     n = len(order)
     for i in prange(n):
-        scratch[i] = a[order[i]]
+        k = order[i]
+        for a in range(3):
+            s_vec[i, a] = position[k, a]
+        s_scalar[i] = temperature[k]
+        s_kind[i] = kind[k]
+        s_id[i] = id_[k]
+        s_pending[i] = pending[k]
+        s_face[i] = inflow_face[k]
     for i in prange(n):
-        a[i] = scratch[i]
+        k = order[i]
+        for a in range(3):
+            position[i, a] = velocity[k, a]
+        temperature[i] = mass[k]
+    for i in prange(n):
+        mass[i] = radius[order[i]]
+    for i in prange(n):
+        radius[i] = heat_rate[order[i]]
+    for i in prange(n):
+        heat_rate[i] = heat_target[order[i]]
 
 
 @njit(cache=True)
@@ -188,17 +217,23 @@ class Particles:
         return k
 
     def permute(self, order: np.ndarray) -> None:
-        """Reorder live rows: row i becomes old row `order[i]` (cell sorting)."""
-        for a in self._data.values():
-            scratch = self._scratch(a)
-            _gather(a, order, scratch[: self.n])
+        """Reorder live rows: row i becomes old row `order[i]` (cell sorting). The fields'
+        arrays rotate through one scratch buffer per dtype and shape (`_permute`): rows past
+        `n` hold stale values afterwards (`add` writes every field of the rows it appends)."""
+        d = self._data
+        scratch = {key: self._scratch(key) for key in GROUPS}
+        _permute(order, *(d[name] for name in FIELDS), *scratch.values())
+        for key, names in GROUPS.items():
+            free = scratch[key]
+            for name in names:
+                d[name], free = free, d[name]
+            self._buffers[key] = free
 
-    def _scratch(self, a: np.ndarray) -> np.ndarray:
-        """A reusable buffer shaped and typed like field `a` (one per dtype and shape)."""
-        key = (a.dtype.str, a.shape[1:])
+    def _scratch(self, key: tuple) -> np.ndarray:
+        """The reusable buffer of dtype and trailing shape `key`, as long as the fields."""
         buf = self._buffers.get(key)
-        if buf is None or len(buf) < self.n:
-            buf = self._buffers[key] = np.empty((len(a), *a.shape[1:]), a.dtype)
+        if buf is None or len(buf) != self.capacity:
+            buf = self._buffers[key] = np.empty((self.capacity, *key[1]), np.dtype(key[0]))
         return buf
 
     # -- checkpoints ----------------------------------------------------------------------
