@@ -161,7 +161,7 @@ def _pairs_of(i, forward, pos, vel, temp, radius, kind, pending, origin, gh, gd,
     return wfx, wfy, wfz
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def _small_pairs(parity, pos, vel, temp, radius, kind, pending, origin, h, dims, start,
                  r_small_max, c_int, c_con, wkind, acc, u_sum, density, stiffness, tdot,
                  wall_weight):
@@ -183,7 +183,7 @@ def _small_pairs(parity, pos, vel, temp, radius, kind, pending, origin, h, dims,
     return wall[:, 0].sum(), wall[:, 1].sum(), wall[:, 2].sum()
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def _large_pairs(parity, pos, vel, temp, radius, kind, pending, origin, h, dims, start, H, cdims,
                  cstart, r_small_max, r_large_max, c_int, c_con, wkind, acc, u_sum, density,
                  stiffness, tdot, wall_weight):
@@ -211,7 +211,7 @@ def _large_pairs(parity, pos, vel, temp, radius, kind, pending, origin, h, dims,
     return wall[:, 0].sum(), wall[:, 1].sum(), wall[:, 2].sum()
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def _zero(n, acc, u_sum, density, stiffness, tdot, wall_weight):
     for i in prange(n):
         for a in range(3):
@@ -223,7 +223,7 @@ def _zero(n, acc, u_sum, density, stiffness, tdot, wall_weight):
         wall_weight[i] = 0.0
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def _finish(pos, vel, mass, radius, kind, pending, n, box, open_face, c_dis, c_int, c_vis, wkind,
             acc, u_avg, density, stiffness, tdot, wall_weight):
     """Per row, after the pair sums: the open faces' virtual neighbours (§4.5), the normalised
