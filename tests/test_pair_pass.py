@@ -24,11 +24,13 @@ def _cloud(seed, n=700):
     return p, box
 
 
+@pytest.mark.parametrize("faces", [[1, 1, 0, 1, 1, 0], [0, 0, 0, 0, 0, 0], [1, 1, 1, 1, 1, 1]],
+                         ids=["open-sides", "walls", "open"])
 @pytest.mark.parametrize("wkind", [LINEAR, MPS], ids=["linear", "mps"])
 @pytest.mark.parametrize("seed", [0, 1])
-def test_cell_list_equals_all_pairs(seed, wkind):
+def test_cell_list_equals_all_pairs(seed, wkind, faces):
     p, box = _cloud(seed)
-    open_face = np.array([1, 1, 0, 1, 1, 0], bool)
+    open_face = np.array(faces, bool)
     grid = bin_particles(p, box, 1.1 * R_AIR)
     assert grid.has_large and 0 < grid.n_small < p.n
     out = pair_pass(p, grid, box, open_face, 0.8, 15.0, 0.1, 0.5, wkind)
@@ -72,3 +74,34 @@ def test_pair_pass_does_not_depend_on_the_thread_count():
         numba.set_num_threads(threads)
     for name, expected in one.items():
         assert np.array_equal(getattr(two, name)[: p.n], expected), name
+
+
+@pytest.mark.parametrize("wkind", [LINEAR, MPS], ids=["linear", "mps"])
+def test_pairs_at_the_edge_of_reach_far_from_the_origin_are_all_found(wkind):
+    """The pair pass tests each candidate in float32 first (`_pack`'s slack), then in float64:
+    pairs a hair inside their reach, at coordinates where float32 steps are 1e4 times wider
+    than that hair, must all be found, and those a hair outside none. The stiffness counts
+    them (|dw/dd| is not 0 at the edge, unlike the weight)."""
+    rng = np.random.default_rng(7)
+    box = np.array([120.0, 40.0, 40.0])
+    centres = np.stack(np.meshgrid(np.arange(60.0, 118.0, 2.0), np.arange(21.0, 39.0, 2.0),
+                                   np.arange(21.0, 39.0, 2.0), indexing="ij"), -1).reshape(-1, 3)
+    n = len(centres)
+    u = rng.normal(size=(n, 3))
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    r_a = R_AIR * np.where(rng.random(n) < 0.3, 1.84, 1.0)  # some pairs with a flame
+    r_b = np.full(n, R_AIR)
+    inside = rng.random(n) < 0.5
+    d = (r_a + r_b) * np.where(inside, 1.0 - 1e-9, 1.0 + 1e-9)
+    p = Particles()
+    for pos, r in ((centres - 0.5 * d[:, None] * u, r_a), (centres + 0.5 * d[:, None] * u, r_b)):
+        p.add(pos, temperature=300.0, mass=0.025, radius=r)
+    open_face = np.zeros(6, bool)
+    grid = bin_particles(p, box, 1.1 * R_AIR)
+    out = pair_pass(p, grid, box, open_face, 0.8, 15.0, 0.1, 0.5, wkind)
+    ref = pair_pass_reference(p.position, p.velocity, p.temperature, p.mass, p.radius, p.kind,
+                              p.pending, box, open_face, 0.8, 15.0, 0.1, 0.5, mps=wkind == MPS)
+    found = out.stiffness[: p.n] > 0
+    assert found.sum() == 2 * inside.sum()
+    assert np.array_equal(found, ref["stiffness"] > 0)
+    np.testing.assert_allclose(out.stiffness[: p.n], ref["stiffness"], rtol=1e-12)
