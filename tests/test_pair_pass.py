@@ -78,10 +78,10 @@ def test_pair_pass_does_not_depend_on_the_thread_count():
 
 @pytest.mark.parametrize("wkind", [LINEAR, MPS], ids=["linear", "mps"])
 def test_pairs_at_the_edge_of_reach_far_from_the_origin_are_all_found(wkind):
-    """The pair pass tests each candidate in float32 first (`_pack`'s slack), then in float64:
-    pairs a hair inside their reach, at coordinates where float32 steps are 1e4 times wider
-    than that hair, must all be found, and those a hair outside none. The stiffness counts
-    them (|dw/dd| is not 0 at the edge, unlike the weight)."""
+    """Pairs a hair inside their reach, far from the origin (where float32 steps would be 1e4
+    times wider than that hair: a guard for any first test in lower precision), must all be
+    found, and those a hair outside none. The stiffness counts them (|dw/dd| is not 0 at the
+    edge, unlike the weight)."""
     rng = np.random.default_rng(7)
     box = np.array([120.0, 40.0, 40.0])
     centres = np.stack(np.meshgrid(np.arange(60.0, 118.0, 2.0), np.arange(21.0, 39.0, 2.0),

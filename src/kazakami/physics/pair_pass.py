@@ -54,9 +54,8 @@ def _receives(i, kind, pending):
 
 
 @njit(inline="always", cache=True)
-def _pairs_of(i, forward, pos, vel, temp, radius, kind, pending, packed, slack, origin, gh, gd,
-              gs, r_other_max, c_int, c_con, wkind, acc, u_sum, density, stiffness, tdot,
-              wall_weight):
+def _pairs_of(i, forward, pos, vel, temp, radius, kind, pending, origin, gh, gd, gs, r_other_max,
+              c_int, c_con, wkind, acc, u_sum, density, stiffness, tdot, wall_weight):
     """The pairs of row `i` with the rows of one grid (cells `gs`, size `gh`, dims `gd`), each
     pair's terms added to both rows that receive them. With `forward` only partners `j > i`
     (so that a pair within one grid is taken once, by its lower row); without it, every
@@ -66,10 +65,6 @@ def _pairs_of(i, forward, pos, vel, temp, radius, kind, pending, packed, slack, 
     yi = pos[i, 1]
     zi = pos[i, 2]
     ri = radius[i]
-    xf = packed[i, 0]  # the float32 copy, for the first test of each candidate
-    yf = packed[i, 1]
-    zf = packed[i, 2]
-    rf = packed[i, 3] + slack
     Ti = temp[i]
     uix = vel[i, 0]
     uiy = vel[i, 1]
@@ -106,14 +101,6 @@ def _pairs_of(i, forward, pos, vel, temp, radius, kind, pending, packed, slack, 
                 j0 = max(j0, i + 1)
             # cells along z are adjacent in memory: one contiguous row range
             for j in range(j0, gs[c1 + 1]):  # never i: it is in its own cell, before j0
-                # float32 first: one 16-byte record a candidate, and `slack` keeps every pair
-                # within reach; the float64 test below decides (`_pack`)
-                ex = xf - packed[j, 0]
-                ey = yf - packed[j, 1]
-                ez = zf - packed[j, 2]
-                Rf = rf + packed[j, 3]
-                if ex * ex + ey * ey + ez * ez >= Rf * Rf:
-                    continue
                 dx = xi - pos[j, 0]
                 dy = yi - pos[j, 1]
                 dz = zi - pos[j, 2]
@@ -175,8 +162,8 @@ def _pairs_of(i, forward, pos, vel, temp, radius, kind, pending, packed, slack, 
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
-def _small_pairs(parity, pos, vel, temp, radius, kind, pending, packed, slack, origin, h, dims,
-                 start, r_small_max, c_int, c_con, wkind, acc, u_sum, density, stiffness, tdot,
+def _small_pairs(parity, pos, vel, temp, radius, kind, pending, origin, h, dims, start,
+                 r_small_max, c_int, c_con, wkind, acc, u_sum, density, stiffness, tdot,
                  wall_weight):
     """The pairs among the small rows, by columns of fine cells (one x index) of one parity.
     A row of column `a` touches only rows of columns `a` and `a + 1` (the fine cell is as wide
@@ -187,9 +174,9 @@ def _small_pairs(parity, pos, vel, temp, radius, kind, pending, packed, slack, o
     for c in prange(columns):
         a = 2 * c + parity
         for i in range(start[a * per_column], start[(a + 1) * per_column]):
-            wx, wy, wz = _pairs_of(i, True, pos, vel, temp, radius, kind, pending, packed,
-                                   slack, origin, h, dims, start, r_small_max, c_int, c_con,
-                                   wkind, acc, u_sum, density, stiffness, tdot, wall_weight)
+            wx, wy, wz = _pairs_of(i, True, pos, vel, temp, radius, kind, pending, origin, h,
+                                   dims, start, r_small_max, c_int, c_con, wkind, acc, u_sum,
+                                   density, stiffness, tdot, wall_weight)
             wall[c, 0] += wx
             wall[c, 1] += wy
             wall[c, 2] += wz
@@ -197,9 +184,9 @@ def _small_pairs(parity, pos, vel, temp, radius, kind, pending, packed, slack, o
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
-def _large_pairs(parity, pos, vel, temp, radius, kind, pending, packed, slack, origin, h, dims,
-                 start, H, cdims, cstart, r_small_max, r_large_max, c_int, c_con, wkind, acc,
-                 u_sum, density, stiffness, tdot, wall_weight):
+def _large_pairs(parity, pos, vel, temp, radius, kind, pending, origin, h, dims, start, H, cdims,
+                 cstart, r_small_max, r_large_max, c_int, c_con, wkind, acc, u_sum, density,
+                 stiffness, tdot, wall_weight):
     """The pairs of the large rows (with the small ones, and among themselves), by slabs of two
     columns of coarse cells of one parity. Every row a large row of coarse column `a` touches
     lies within one coarse cell of it (columns `a - 1` to `a + 1`), so slabs four columns
@@ -212,45 +199,28 @@ def _large_pairs(parity, pos, vel, temp, radius, kind, pending, packed, slack, o
         slab = 2 * c + parity
         a1 = min(2 * slab + 2, cdims[0])
         for i in range(cstart[2 * slab * per_column], cstart[a1 * per_column]):
-            wx, wy, wz = _pairs_of(i, False, pos, vel, temp, radius, kind, pending, packed,
-                                   slack, origin, h, dims, start, r_small_max, c_int, c_con,
-                                   wkind, acc, u_sum, density, stiffness, tdot, wall_weight)
-            wx2, wy2, wz2 = _pairs_of(i, True, pos, vel, temp, radius, kind, pending, packed,
-                                      slack, origin, H, cdims, cstart, r_large_max, c_int, c_con,
-                                      wkind, acc, u_sum, density, stiffness, tdot, wall_weight)
+            wx, wy, wz = _pairs_of(i, False, pos, vel, temp, radius, kind, pending, origin, h,
+                                   dims, start, r_small_max, c_int, c_con, wkind, acc, u_sum,
+                                   density, stiffness, tdot, wall_weight)
+            wx2, wy2, wz2 = _pairs_of(i, True, pos, vel, temp, radius, kind, pending, origin, H,
+                                      cdims, cstart, r_large_max, c_int, c_con, wkind, acc,
+                                      u_sum, density, stiffness, tdot, wall_weight)
             wall[c, 0] += wx + wx2
             wall[c, 1] += wy + wy2
             wall[c, 2] += wz + wz2
     return wall[:, 0].sum(), wall[:, 1].sum(), wall[:, 2].sum()
 
 
-# float32's unit roundoff. A candidate's float32 distance and reach are within a few units of
-# max(|coordinate|, radius) of the float64 ones; `_pack`'s slack is 16 of them, so the float32
-# test never drops a pair that the float64 test keeps, and the pairs summed are the same.
-F32_EPS = 2.0**-24
-
-
 @njit(parallel=True, cache=True, error_model="numpy")
-def _pack(n, pos, radius, packed, acc, u_sum, density, stiffness, tdot, wall_weight):
-    """Zero the sums of rows [0, n) and copy their positions and radii into `packed` (float32,
-    x y z r); returns the float32 test's slack, `16 F32_EPS max(|coordinate|, r)`."""
-    big = np.zeros(PAIR_BLOCKS)
-    for b in prange(PAIR_BLOCKS):
-        m = 0.0
-        for i in range(b * n // PAIR_BLOCKS, (b + 1) * n // PAIR_BLOCKS):
-            for a in range(3):
-                acc[i, a] = 0.0
-                u_sum[i, a] = 0.0
-                packed[i, a] = pos[i, a]
-                m = max(m, abs(pos[i, a]))
-            packed[i, 3] = radius[i]
-            m = max(m, radius[i])
-            density[i] = 0.0
-            stiffness[i] = 0.0
-            tdot[i] = 0.0
-            wall_weight[i] = 0.0
-        big[b] = m
-    return 16.0 * F32_EPS * big.max()
+def _zero(n, acc, u_sum, density, stiffness, tdot, wall_weight):
+    for i in prange(n):
+        for a in range(3):
+            acc[i, a] = 0.0
+            u_sum[i, a] = 0.0
+        density[i] = 0.0
+        stiffness[i] = 0.0
+        tdot[i] = 0.0
+        wall_weight[i] = 0.0
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
@@ -264,7 +234,7 @@ def _finish(pos, vel, mass, radius, kind, pending, n, box, open_face, c_dis, c_i
     wall = np.zeros((PAIR_BLOCKS, 3))
     for b in prange(PAIR_BLOCKS):
         for i in range(b * n // PAIR_BLOCKS, (b + 1) * n // PAIR_BLOCKS):
-            if not _receives(i, kind, pending):  # its sums stayed at the zeros of `_pack`
+            if not _receives(i, kind, pending):  # its sums stayed at the zeros of `_zero`
                 for a in range(3):
                     u_avg[i, a] = vel[i, a]
                 continue
@@ -296,19 +266,18 @@ def _pair_pass(pos, vel, temp, mass, radius, kind, pending, n, grid, box, open_f
                c_int, c_vis, c_con, wkind, out):
     """Fills the per-particle outputs; returns the walls' total force on the gas (x, y, z)."""
     fields = (out.acc, out.u_avg, out.density, out.stiffness, out.tdot, out.wall_weight)
-    packed = out.packed
-    slack = _pack(n, pos, radius, packed, *fields)
+    _zero(n, *fields)
     total = np.zeros(3)
     for parity in (0, 1):
-        total += _small_pairs(parity, pos, vel, temp, radius, kind, pending, packed, slack,
-                              grid.origin, grid.h, grid.dims, grid.start, grid.r_small_max,
-                              c_int, c_con, wkind, *fields)
+        total += _small_pairs(parity, pos, vel, temp, radius, kind, pending, grid.origin,
+                              grid.h, grid.dims, grid.start, grid.r_small_max, c_int, c_con,
+                              wkind, *fields)
     if grid.has_large:
         for parity in (0, 1):
-            total += _large_pairs(parity, pos, vel, temp, radius, kind, pending, packed, slack,
-                                  grid.origin, grid.h, grid.dims, grid.start, grid.H,
-                                  grid.cdims, grid.cstart, grid.r_small_max, grid.r_large_max,
-                                  c_int, c_con, wkind, *fields)
+            total += _large_pairs(parity, pos, vel, temp, radius, kind, pending, grid.origin,
+                                  grid.h, grid.dims, grid.start, grid.H, grid.cdims,
+                                  grid.cstart, grid.r_small_max, grid.r_large_max, c_int,
+                                  c_con, wkind, *fields)
     total += _finish(pos, vel, mass, radius, kind, pending, n, box, open_face, c_dis, c_int,
                      c_vis, wkind, *fields)
     return tuple(float(v) for v in total)
@@ -327,7 +296,6 @@ class PairResult:
         self.stiffness = np.zeros(capacity)
         self.u_avg = np.zeros((capacity, 3))
         self.wall_weight = np.zeros(capacity)  # sum of w_ij over wall neighbours (scratch)
-        self.packed = np.zeros((capacity, 4), np.float32)  # x y z r, the first test's (scratch)
         self.wall_force = (0.0, 0.0, 0.0)  # the walls' total force on the gas (x, y, z)
 
     @property
