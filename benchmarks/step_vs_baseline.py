@@ -127,11 +127,13 @@ def main(argv=None) -> int:
             s = sides[key]
             numba.set_num_threads(key[1])
             s["timer"].reset()
-            t0 = time.perf_counter()
+            c0, t0 = time.process_time(), time.perf_counter()
             s["sim"].step()
-            wall = time.perf_counter() - t0
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
             if k >= args.warmup:
-                s["steps"].append({"wall_s": wall, "stages": dict(s["timer"].current)})
+                s["steps"].append({"wall_s": wall, "cpu_s": cpu,
+                                   "stages": dict(s["timer"].current),
+                                   "stages_cpu": dict(s["timer"].cpu)})
         for t in threads:
             d = differences(sides[(f"baseline {sha[:8]}", t)]["sim"].particles,
                             sides[(new_name, t)]["sim"].particles)
@@ -144,22 +146,22 @@ def main(argv=None) -> int:
 
     med = harness.median
     stage_keys = sorted({st for s in sides.values() for x in s["steps"] for st in x["stages"]})
-    print("\nmedian ms per step" + "".join(f"{n[:17] + ' ' + str(t) + 'T':>22}" for n, t in keys))
-    for st in [*stage_keys, "step"]:
-        vals = []
-        for key in keys:
-            steps = sides[key]["steps"]
-            v = med([x["wall_s"] if st == "step" else x["stages"].get(st, 0.0) for x in steps])
-            vals.append(v)
-        if any(vals):
-            print(f"{st:28}" + "".join(f"{v * 1e3:22.1f}" for v in vals))
+    for what, total, stages in (("wall", "wall_s", "stages"), ("CPU", "cpu_s", "stages_cpu")):
+        print(f"\nmedian {what} ms per step" + "".join(f"{n[:17] + ' ' + str(t) + 'T':>22}"
+                                                     for n, t in keys))
+        for st in [*stage_keys, "step"]:
+            vals = [med([x[total] if st == "step" else x[stages].get(st, 0.0)
+                         for x in sides[key]["steps"]]) for key in keys]
+            if any(vals):
+                print(f"{st:32}" + "".join(f"{v * 1e3:22.1f}" for v in vals))
     n = sides[keys[0]]["sim"].particles.n
     print()
     for t in threads:
-        b = med([x["wall_s"] for x in sides[(f"baseline {sha[:8]}", t)]["steps"]])
-        c = med([x["wall_s"] for x in sides[(new_name, t)]["steps"]])
-        print(f"{t} thread(s): baseline {b:.3f} s, {new_name} {c:.3f} s per step: ratio "
-              f"{b / c:.3f} ({n / c / 1e6:.2f} M particle-steps/s)")
+        for what in ("wall_s", "cpu_s"):
+            b = med([x[what] for x in sides[(f"baseline {sha[:8]}", t)]["steps"]])
+            c = med([x[what] for x in sides[(new_name, t)]["steps"]])
+            print(f"{t} thread(s), {what[:-2]}: baseline {b:.3f} s, {new_name} {c:.3f} s per step: "
+                  f"ratio {b / c:.3f} ({n / c / 1e6:.2f} M particle-steps/s)")
     if len(threads) > 1:
         for name in (f"baseline {sha[:8]}", new_name):
             one = med([x["wall_s"] for x in sides[(name, threads[0])]["steps"]])

@@ -5,28 +5,22 @@ import threading
 
 import numpy as np
 import pytest
-from robustness_helpers import SIGKILL, SIGTERM, kazakami, start, stop, tiny_scene, wait_for
+from robustness_helpers import (
+    SIGKILL,
+    SIGTERM,
+    TINY,
+    kazakami,
+    start,
+    stop,
+    tiny_scene,
+    wait_for,
+)
 
 from kazakami.io import frames as frames_module
 from kazakami.io.frames import FrameLayout, FrameWriter, list_frames, read_frame
 
-LONG = """schema_version = 1
-[scene]
-name = "tiny"
-duration = 1.0
-[domain]
-size = [3.0, 3.0, 3.0]
-[air]
-settle = "none"
-[[explosion]]
-position = [1.5, 1.0, 1.5]
-count = 100
-duration = 0.1
-radius = 0.5
-[output]
-checkpoint_every = 4
-air_every = 3
-"""
+LONG = (TINY.replace("duration = 0.2", "duration = 1.0", 1)
+        .replace("checkpoint_every = 2", "checkpoint_every = 4\nair_every = 3"))
 FPS = 30  # the schema's default
 
 
