@@ -63,3 +63,13 @@ def test_fused_loops_give_the_bits_of_the_separate_stages():
             assert np.array_equal(one[k], two[k]), k
         assert (one["heat_rate"] == 0).sum() > (p.kind != FLAME).sum()  # some stopped heating
 
+
+def test_radius_maxima_are_numpys():
+    from kazakami.neighbors import radius_maxima
+
+    r = np.random.default_rng(3).choice([R_AIR, 1.05 * R_AIR, 1.3 * R_AIR, 1.84 * R_AIR], 5000)
+    cut = 1.1 * R_AIR
+    assert radius_maxima(r, len(r), cut) == (r[r <= cut].max(), r[r > cut].max())
+    assert radius_maxima(r, 0, cut) == (-np.inf, -np.inf)
+    small = np.full(100, R_AIR)
+    assert radius_maxima(small, 100, cut) == (R_AIR, -np.inf)

@@ -83,6 +83,27 @@ def counting_sort(keys, n_keys):
     return order, start
 
 
+@njit(parallel=True, cache=True)
+def radius_maxima(radius, n, r_cut):
+    """(largest radius <= r_cut, largest radius > r_cut) over rows [0, n); -inf where none.
+    One parallel pass instead of numpy's masks, gathers and maxima."""
+    blocks = 64
+    small = np.full(blocks, -np.inf)
+    large = np.full(blocks, -np.inf)
+    for b in prange(blocks):
+        s = -np.inf
+        g = -np.inf
+        for i in range(b * n // blocks, (b + 1) * n // blocks):
+            r = radius[i]
+            if r <= r_cut:
+                s = max(s, r)
+            else:
+                g = max(g, r)
+        small[b] = s
+        large[b] = g
+    return small.max(), large.max()
+
+
 def _dims(box, pad, h):
     return np.array([max(1, int(math.ceil((L + 2 * pad) / h))) for L in box], np.int64)
 
@@ -91,9 +112,9 @@ def bin_particles(p: Particles, box, r_cut: float) -> CellGrid:
     """Sort `p` into cell order (in place) and return the cell lists of both grids."""
     n = p.n
     radius = p.radius
-    small = radius <= r_cut
-    r_small_max = float(radius[small].max()) if small.any() else r_cut
-    r_large_max = float(radius[~small].max()) if (~small).any() else r_small_max
+    r_small_max, r_large_max = radius_maxima(radius, n, float(r_cut))
+    r_small_max = float(r_small_max) if r_small_max > -np.inf else r_cut
+    r_large_max = float(r_large_max) if r_large_max > -np.inf else r_small_max
     pad = max(2.0 * r_large_max, 0.5)
     origin = np.full(3, -pad)
     h = 2.0 * r_small_max
