@@ -2,8 +2,8 @@
 state: the ratio of a change, measured where the machine's drift hits both sides alike.
 
 Both packages are imported side by side: the baseline's `src/kazakami` (extracted by
-`harness.baseline`) under the name `kazakami_<sha>` (the package imports itself relatively
-only), the checkout's as `kazakami`. Each builds its own `Simulation` from the newest
+`harness.baseline`) copied under the name `kazakami_<sha>` (the package imports itself
+relatively only), the checkout's as `kazakami`. Each builds its own `Simulation` from the newest
 checkpoint of a run folder (`kazakami run SCENE -o RUN`), and the sides then step in turn,
 the order alternating, `--steps` each (after `--warmup`). Since they start from the same state,
 the sides do the same work; after every round the script compares their particles bit for bit
@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -40,12 +41,13 @@ COMPARED = ["position", "velocity", "temperature", "radius", "id"]
 
 
 def import_as(src: Path, name: str):
-    """`src/kazakami` imported as package `name` (a symlink beside it, under the same root)."""
+    """`src/kazakami` imported as package `name`: a copy beside it, under the same root (not a
+    link: numba's cache, kept beside the sources, names the package it was compiled in)."""
     alias_root = src.parent / "alias"
-    alias_root.mkdir(exist_ok=True)
-    link = alias_root / name
-    if not link.exists():
-        link.symlink_to(src / "kazakami", target_is_directory=True)
+    copy = alias_root / name
+    if not copy.exists():
+        shutil.copytree(src / "kazakami", copy,
+                        ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
     sys.path.insert(0, str(alias_root))
     return importlib.import_module(name)
 
