@@ -163,7 +163,7 @@ def _pairs_of(i, forward, pos, vel, temp, radius, kind, pending, origin, gh, gd,
     return wfx, wfy, wfz
 
 
-@njit(parallel=True, cache=True, error_model="numpy")
+@njit(parallel=True, cache=True)
 def _small_pairs(parity, pos, vel, temp, radius, kind, pending, origin, h, dims, start,
                  r_small_max, c_int, c_con, wkind, acc, u_sum, density, stiffness, tdot,
                  wall_weight):
@@ -185,7 +185,7 @@ def _small_pairs(parity, pos, vel, temp, radius, kind, pending, origin, h, dims,
     return wall[:, 0].sum(), wall[:, 1].sum(), wall[:, 2].sum()
 
 
-@njit(parallel=True, cache=True, error_model="numpy")
+@njit(parallel=True, cache=True)
 def _large_pairs(parity, pos, vel, temp, radius, kind, pending, origin, h, dims, start, H, cdims,
                  cstart, r_small_max, r_large_max, c_int, c_con, wkind, acc, u_sum, density,
                  stiffness, tdot, wall_weight):
@@ -213,7 +213,7 @@ def _large_pairs(parity, pos, vel, temp, radius, kind, pending, origin, h, dims,
     return wall[:, 0].sum(), wall[:, 1].sum(), wall[:, 2].sum()
 
 
-@njit(parallel=True, cache=True, error_model="numpy")
+@njit(parallel=True, cache=True)
 def _zero(n, acc, u_sum, density, stiffness, tdot, wall_weight):
     for i in prange(n):
         for a in range(3):
@@ -225,7 +225,7 @@ def _zero(n, acc, u_sum, density, stiffness, tdot, wall_weight):
         wall_weight[i] = 0.0
 
 
-@njit(parallel=True, cache=True, error_model="numpy")
+@njit(parallel=True, cache=True)
 def _finish(pos, vel, mass, radius, temp, kind, pending, n, box, open_face, c_dis, c_int, c_vis,
             wkind, terms, c_buo, gravity, T_a, c_rad, T_max, acc, u_avg, density, stiffness,
             tdot, wall_weight):
