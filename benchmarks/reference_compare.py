@@ -66,9 +66,8 @@ def build(args):
 def kazakami_forces(sim):
     """Stages 2-5 of kazakami's step on the current state (no time advance): acc, tdot."""
     sim._update_radii()
-    sim._bin_and_pair_pass()  # the particle terms in its last loop
-    n = sim.particles.n
-    return sim.pair.acc[:n], sim.pair.tdot[:n]
+    sim._bin_and_pair_pass()
+    return sim._particle_terms()
 
 
 def check_forces(sim, params) -> dict:

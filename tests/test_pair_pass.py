@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from reference import pair_pass_reference
 
-from kazakami.neighbors import bin_particles
+from kazakami.neighbors import bin_particles, radius_maxima
 from kazakami.particles import Particles
 from kazakami.physics.pair_pass import pair_pass
 from kazakami.physics.terms import LINEAR, MPS
@@ -105,3 +105,12 @@ def test_pairs_at_the_edge_of_reach_far_from_the_origin_are_all_found(wkind):
     assert found.sum() == 2 * inside.sum()
     assert np.array_equal(found, ref["stiffness"] > 0)
     np.testing.assert_allclose(out.stiffness[: p.n], ref["stiffness"], rtol=1e-12)
+
+
+def test_radius_maxima_are_numpys():
+    r = np.random.default_rng(3).choice([R_AIR, 1.05 * R_AIR, 1.3 * R_AIR, 1.84 * R_AIR], 5000)
+    cut = 1.1 * R_AIR
+    assert radius_maxima(r, len(r), cut) == (r[r <= cut].max(), r[r > cut].max())
+    assert radius_maxima(r, 0, cut) == (-np.inf, -np.inf)
+    small = np.full(100, R_AIR)
+    assert radius_maxima(small, 100, cut) == (R_AIR, -np.inf)

@@ -79,13 +79,10 @@ def test_in_a_blast_every_limit_is_its_formula():
     while sim.time < 0.05:
         sim.step()
     sim._update_radii()  # stages 2-5 of the next step, as `step` runs them
-    sim._bin_and_pair_pass()  # the particle terms and the limits' maxima in its last loop
+    sim._bin_and_pair_pass()
+    acc, _ = sim._particle_terms()
     p = sim.particles
-    acc = sim.pair.acc[: p.n]
     limits = step_limits(p, acc, sim.pair.stiffness[: p.n], sim.r_air, sim.scene.time)
-    fused = step_limits(p, acc, sim.pair.stiffness[: p.n], sim.r_air, sim.scene.time,
-                        maxima=sim.pair.maxima)
-    assert fused == limits
     want = brute_force_limits(sim)
     assert want["speed"] < want["stiffness"]  # the flames move: the speed limit takes part
     for name, value in want.items():

@@ -6,12 +6,10 @@ One step (DESIGN "One step, as a recipe"):
 2. radii     `r` from `T` (§3, eq. 7–8)
 3. bin       sort particles into cell order (both grids of `kazakami.neighbors`)
 4. pair pass repulsion, viscosity, conduction, density, stiffness, averaged velocity (§3)
-5. particle  buoyancy and radiation, no neighbours (eq. 10, 12), and the maxima of the step
-             limits: in the pair pass's last loop
+5. particle  buoyancy and radiation, no neighbours (eq. 10, 12)
 6. dt        the four limits of SPEC §3 (frames fall between steps: `frame_particles`)
 7. integrate the face impedance of the "farfield" upwind rule, exactly over dt
-             (`boundaries.impedance`); igniting flames heat up (in the integrator's loop,
-             before each row moves); semi-implicit Euler with the
+             (`boundaries.impedance`); igniting flames heat up; semi-implicit Euler with the
              wall support taken implicitly; pending inflow particles coast and complete (§4.4)
 8. boundary  each rule in order: wall safety, outflow / periodic, fixed inflow, upwind (§4, §5)
 """
@@ -32,7 +30,7 @@ from .lattice import lattice_for
 from .neighbors import bin_particles
 from .particles import AIR, WALL, Particles
 from .physics.pair_pass import PairResult, pair_pass
-from .physics.particle_pass import update_radii
+from .physics.particle_pass import add_ignition_heating, add_particle_terms, update_radii
 from .physics.terms import WEIGHTS
 from .scene.schema import Scene
 from .stability import sound_speed
@@ -165,8 +163,7 @@ class Simulation:
         p, m = self.particles, self.scene.model
         grid = bin_particles(p, self.box, SMALL_RADIUS_FACTOR * self.r_air)
         self.pair = pair_pass(p, grid, self.box, self.open_face, self.scene.air.spacing_factor,
-                              m.c_int, m.c_vis, m.c_con, self.wkind, out=self.pair,
-                              particle_terms=(m.c_buo, m.gravity, self.T_a, m.c_rad, self.T_max))
+                              m.c_int, m.c_vis, m.c_con, self.wkind, out=self.pair)
 
     # ------------------------------------------------------------------ the step
     def step(self) -> StepRecord:
@@ -175,15 +172,15 @@ class Simulation:
         self._emit()
         self._update_radii()
         self._bin_and_pair_pass()
-        acc, tdot = self.pair.acc[: p.n], self.pair.tdot[: p.n]  # particle terms included
-        limits = step_limits(p, acc, self.pair.stiffness[: p.n], self.r_air, t,
-                             maxima=self.pair.maxima)
+        acc, tdot = self._particle_terms()
+        limits = step_limits(p, acc, self.pair.stiffness[: p.n], self.r_air, t)
         dt, dt_limit = limits.binding()
         if self.impedance is not None:
             self.impedance.damp(p, dt)
+        add_ignition_heating(p.temperature, p.heat_rate, p.heat_target, tdot, p.n, dt)
         support = integrate(p.position, p.velocity, p.temperature, acc, tdot, p.kind, p.pending,
                             p.n, dt, self.T_a, p.mass, p.radius, self.box, self.wall_face,
-                            self.scene.model.c_int, p.heat_rate, p.heat_target)
+                            self.scene.model.c_int)
         complete_inflow(p, self.box)
         events = self._apply_boundaries(dt)
         self.step_index += 1
@@ -202,6 +199,14 @@ class Simulation:
         p = self.particles
         update_radii(p.temperature, p.mass, p.radius, p.kind, p.n, self.scene.model.k, self.T_a,
                      self.scene.air.mass)
+
+    def _particle_terms(self):
+        """Total acceleration and temperature rate: pair pass plus buoyancy and radiation."""
+        p, m = self.particles, self.scene.model
+        acc, tdot = self.pair.acc[: p.n], self.pair.tdot[: p.n]
+        add_particle_terms(p.temperature, p.kind, p.pending, p.n, acc, tdot, m.c_buo,
+                           m.gravity, self.T_a, m.c_rad, self.T_max)
+        return acc, tdot
 
     def _apply_boundaries(self, dt: float) -> StepEvents:
         a, p = self.scene.air, self.particles

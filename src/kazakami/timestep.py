@@ -16,7 +16,6 @@ import numpy as np
 from numba import njit, prange
 
 from .particles import WALL
-from .physics.particle_pass import heating_of
 from .physics.terms import wall_support_step
 
 
@@ -34,43 +33,29 @@ class StepLimits:
         return min((v, k) for k, v in self.__dict__.items())
 
 
-@njit(inline="always", cache=True)
-def limit_terms(i, vel, acc, mass, stiffness, kind, pending):
-    """Row `i`'s share of the limits: (|u|^2 if fluid, |a|^2 if non-pending fluid, m/K if that
-    and K > 0), else (0, 0, inf), which leave a maximum or minimum as it is."""
-    if kind[i] == WALL:
-        return 0.0, 0.0, np.inf
-    v2 = vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2
-    if pending[i]:
-        return v2, 0.0, np.inf
-    a2 = acc[i, 0] ** 2 + acc[i, 1] ** 2 + acc[i, 2] ** 2
-    return v2, a2, mass[i] / stiffness[i] if stiffness[i] > 0.0 else np.inf
-
-
 @njit(cache=True)
 def _maxima(vel, acc, mass, stiffness, kind, pending, n):
-    """(max |u|^2 over fluid, max |a|^2 over non-pending fluid, min m/K over those with K > 0).
+    """(max |u| over fluid, max |a| over non-pending fluid, min m/K over those with K > 0).
 
-    One serial pass: it is memory-bound, and a parallel launch costs more than it saves. The
-    step itself takes these from the pair pass's last loop (`pair_pass(..., particle_terms)`)."""
+    One serial pass: it is memory-bound, and a parallel launch costs more than it saves."""
     v2 = 0.0
     a2 = 0.0
     mk = np.inf
     for i in range(n):
-        v, a, m = limit_terms(i, vel, acc, mass, stiffness, kind, pending)
-        v2 = max(v2, v)
-        a2 = max(a2, a)
-        mk = min(mk, m)
-    return v2, a2, mk
+        if kind[i] == WALL:
+            continue
+        v2 = max(v2, vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
+        if pending[i]:
+            continue
+        a2 = max(a2, acc[i, 0] ** 2 + acc[i, 1] ** 2 + acc[i, 2] ** 2)
+        if stiffness[i] > 0.0:
+            mk = min(mk, mass[i] / stiffness[i])
+    return math.sqrt(v2), math.sqrt(a2), mk
 
 
-def step_limits(p, acc, stiffness, r_air: float, t, maxima=None) -> StepLimits:
-    """The four limits of SPEC §3 for the current state (`t` is the `[time]` table); `maxima`:
-    `_maxima`'s figures where they are known already (`PairResult.maxima`)."""
-    if maxima is None:
-        maxima = _maxima(p.velocity, acc, p.mass, stiffness, p.kind, p.pending, p.n)
-    v2, a2, mk = maxima
-    v_max, a_max = math.sqrt(v2), math.sqrt(a2)
+def step_limits(p, acc, stiffness, r_air: float, t) -> StepLimits:
+    """The four limits of SPEC §3 for the current state (`t` is the `[time]` table)."""
+    v_max, a_max, mk = _maxima(p.velocity, acc, p.mass, stiffness, p.kind, p.pending, p.n)
     return StepLimits(
         dt_max=t.dt_max,
         speed=t.cfl * r_air / v_max if v_max > 0 else math.inf,
@@ -81,10 +66,8 @@ def step_limits(p, acc, stiffness, r_air: float, t, maxima=None) -> StepLimits:
 
 @njit(parallel=True, cache=True)
 def integrate(pos, vel, temp, acc, tdot, kind, pending, n, dt, T_a, mass, radius, box,
-              wall_face, c_int, heat_rate=None, heat_target=None):
-    """Semi-implicit Euler for fluid; pending particles keep their velocity; walls stay. With
-    `heat_rate` and `heat_target`, each row's ignition heating is added to `tdot` first
-    (`particle_pass.heating_of`, the stage `add_ignition_heating` fused in).
+              wall_face, c_int):
+    """Semi-implicit Euler for fluid; pending particles keep their velocity; walls stay.
 
     Along the normal of each face with `wall_face` (the scene's walls) a fluid particle's step ends
     where `wall_support_step` puts it; returns the total force that took on the gas (x, y, z,
@@ -95,8 +78,6 @@ def integrate(pos, vel, temp, acc, tdot, kind, pending, n, dt, T_a, mass, radius
     support_y = 0.0
     support_z = 0.0
     for i in prange(n):
-        if heat_rate is not None:
-            heating_of(i, temp, heat_rate, heat_target, tdot, dt)
         if kind[i] == WALL:
             continue
         if not pending[i]:

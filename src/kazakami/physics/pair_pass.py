@@ -37,8 +37,6 @@ from numba import njit, prange
 
 from ..neighbors import CellGrid, cell_coord
 from ..particles import WALL
-from ..timestep import limit_terms
-from .particle_pass import particle_terms_of
 from .terms import (
     conduction,
     open_face_support,
@@ -226,56 +224,37 @@ def _zero(n, acc, u_sum, density, stiffness, tdot, wall_weight):
 
 
 @njit(parallel=True, cache=True)
-def _finish(pos, vel, mass, radius, temp, kind, pending, n, box, open_face, c_dis, c_int, c_vis,
-            wkind, terms, c_buo, gravity, T_a, c_rad, T_max, acc, u_avg, density, stiffness,
-            tdot, wall_weight):
+def _finish(pos, vel, mass, radius, kind, pending, n, box, open_face, c_dis, c_int, c_vis, wkind,
+            acc, u_avg, density, stiffness, tdot, wall_weight):
     """Per row, after the pair sums: the open faces' virtual neighbours (§4.5), the normalised
     viscosity (eq. 6), force to acceleration, and the neighbour-averaged velocity. `acc` holds
     the repulsion sum, `u_avg` the sum `S = sum_j w_ij u_j` over the real neighbours; the
-    viscous sum is `sum_j w_ij (u_j - u_i) = S - u_i sum_j w_ij`. With `terms`, then the
-    particle terms (`particle_pass.particle_terms_of`: buoyancy, radiation). Returns the
-    viscous force of the wall neighbours (at rest) on the gas, `-c_vis u_i sum_wall w_ij /
-    sum_j w_ij` (x, y, z), and the figures of the step limits (`timestep.limit_terms`: max
-    |u|^2, max |a|^2, min m/K)."""
+    viscous sum is `sum_j w_ij (u_j - u_i) = S - u_i sum_j w_ij`. Returns the viscous force of
+    the wall neighbours (at rest) on the gas, `-c_vis u_i sum_wall w_ij / sum_j w_ij`."""
     wall = np.zeros((PAIR_BLOCKS, 3))
-    limits = np.zeros((PAIR_BLOCKS, 3))
     for b in prange(PAIR_BLOCKS):
-        v2 = 0.0
-        a2 = 0.0
-        mk = np.inf
         for i in range(b * n // PAIR_BLOCKS, (b + 1) * n // PAIR_BLOCKS):
             if not _receives(i, kind, pending):  # its sums stayed at the zeros of `_zero`
                 for a in range(3):
                     u_avg[i, a] = vel[i, a]
-            else:
-                vfx, vfy, vfz, vw, vK = open_face_support(pos, i, radius[i], box, open_face,
-                                                          c_dis, c_int, wkind)
-                w_real = density[i]
-                wsum = w_real + vw
-                inv_m = 1.0 / mass[i]
-                norm = 1.0 / (1.0 + wsum)
-                wall_share = wall_weight[i] / wsum if wsum > 0.0 else 0.0
-                for a in range(3):
-                    u = vel[i, a]
-                    s = u_avg[i, a]
-                    vf = vfx if a == 0 else (vfy if a == 1 else vfz)
-                    acc[i, a] = (acc[i, a] + vf + viscosity(c_vis, s, u, w_real, wsum)) * inv_m
-                    u_avg[i, a] = (u + s + vw * u) * norm
-                    wall[b, a] -= c_vis * wall_share * u
-                density[i] = wsum
-                stiffness[i] += vK
-                if terms:
-                    particle_terms_of(i, temp, kind, pending, acc, tdot, c_buo, gravity, T_a,
-                                      c_rad, T_max)
-            v, a_, m = limit_terms(i, vel, acc, mass, stiffness, kind, pending)
-            v2 = max(v2, v)
-            a2 = max(a2, a_)
-            mk = min(mk, m)
-        limits[b, 0] = v2
-        limits[b, 1] = a2
-        limits[b, 2] = mk
-    return (wall[:, 0].sum(), wall[:, 1].sum(), wall[:, 2].sum(), limits[:, 0].max(),
-            limits[:, 1].max(), limits[:, 2].min())
+                continue
+            vfx, vfy, vfz, vw, vK = open_face_support(pos, i, radius[i], box, open_face, c_dis,
+                                                      c_int, wkind)
+            w_real = density[i]
+            wsum = w_real + vw
+            inv_m = 1.0 / mass[i]
+            norm = 1.0 / (1.0 + wsum)
+            wall_share = wall_weight[i] / wsum if wsum > 0.0 else 0.0
+            for a in range(3):
+                u = vel[i, a]
+                s = u_avg[i, a]
+                vf = vfx if a == 0 else (vfy if a == 1 else vfz)
+                acc[i, a] = (acc[i, a] + vf + viscosity(c_vis, s, u, w_real, wsum)) * inv_m
+                u_avg[i, a] = (u + s + vw * u) * norm
+                wall[b, a] -= c_vis * wall_share * u
+            density[i] = wsum
+            stiffness[i] += vK
+    return wall[:, 0].sum(), wall[:, 1].sum(), wall[:, 2].sum()
 
 
 # The final pass splits the rows into this many blocks, each summing its own wall force, so
@@ -284,9 +263,8 @@ PAIR_BLOCKS = 256
 
 
 def _pair_pass(pos, vel, temp, mass, radius, kind, pending, n, grid, box, open_face, c_dis,
-               c_int, c_vis, c_con, wkind, terms, out):
-    """Fills the per-particle outputs; returns the walls' total force on the gas (x, y, z) and
-    the step limits' figures (`_finish`)."""
+               c_int, c_vis, c_con, wkind, out):
+    """Fills the per-particle outputs; returns the walls' total force on the gas (x, y, z)."""
     fields = (out.acc, out.u_avg, out.density, out.stiffness, out.tdot, out.wall_weight)
     _zero(n, *fields)
     total = np.zeros(3)
@@ -300,14 +278,9 @@ def _pair_pass(pos, vel, temp, mass, radius, kind, pending, n, grid, box, open_f
                                   grid.h, grid.dims, grid.start, grid.H, grid.cdims,
                                   grid.cstart, grid.r_small_max, grid.r_large_max, c_int,
                                   c_con, wkind, *fields)
-    *wall, v2, a2, mk = _finish(pos, vel, mass, radius, temp, kind, pending, n, box, open_face,
-                                c_dis, c_int, c_vis, wkind, terms is not None,
-                                *(terms or NO_TERMS), *fields)
-    total += np.array(wall)
-    return tuple(float(v) for v in total), (float(v2), float(a2), float(mk))
-
-
-NO_TERMS = (0.0, 0.0, 0.0, 0.0, 0.0)  # c_buo, gravity, T_a, c_rad, T_max, unused
+    total += _finish(pos, vel, mass, radius, kind, pending, n, box, open_face, c_dis, c_int,
+                     c_vis, wkind, *fields)
+    return tuple(float(v) for v in total)
 
 
 class PairResult:
@@ -324,7 +297,6 @@ class PairResult:
         self.u_avg = np.zeros((capacity, 3))
         self.wall_weight = np.zeros(capacity)  # sum of w_ij over wall neighbours (scratch)
         self.wall_force = (0.0, 0.0, 0.0)  # the walls' total force on the gas (x, y, z)
-        self.maxima = None  # (max |u|^2, max |a|^2, min m/K) for `timestep.step_limits`
 
     @property
     def capacity(self) -> int:
@@ -332,15 +304,12 @@ class PairResult:
 
 
 def pair_pass(p, grid: CellGrid, box, open_face, c_dis, c_int, c_vis, c_con, wkind,
-              out: PairResult | None = None, particle_terms=None) -> PairResult:
-    """Run the pair pass over particles `p` binned in `grid` (see module docstring). With
-    `particle_terms` = (c_buo, gravity, T_a, c_rad, T_max), `acc` and `tdot` also get the
-    particle terms (the stage `particle_pass.add_particle_terms`, fused into the last loop)."""
+              out: PairResult | None = None) -> PairResult:
+    """Run the pair pass over particles `p` binned in `grid` (see module docstring)."""
     if out is None or out.capacity < p.n:
         out = PairResult(max(p.n, int(1.25 * p.n)))
-    terms = None if particle_terms is None else tuple(float(v) for v in particle_terms)
-    out.wall_force, out.maxima = _pair_pass(
+    out.wall_force = _pair_pass(
         p.position, p.velocity, p.temperature, p.mass, p.radius, p.kind, p.pending, p.n, grid,
         np.asarray(box, np.float64), np.asarray(open_face, np.bool_), float(c_dis),
-        float(c_int), float(c_vis), float(c_con), int(wkind), terms, out)
+        float(c_int), float(c_vis), float(c_con), int(wkind), out)
     return out

@@ -24,38 +24,17 @@ def update_radii(temperature, mass, radius, kind, n, k, T_a, m_air):
                 radius[i] = radius_from_temperature(mass[i], temperature[i], k)
 
 
-@njit(inline="always", cache=True)
-def particle_terms_of(i, temperature, kind, pending, acc, tdot, c_buo, gravity, T_a, c_rad,
-                      T_max):
-    """Row `i`'s buoyancy (eq. 10, +y) into `acc` and radiation (eq. 12) into `tdot`, if it is
-    non-pending fluid (also fused into the pair pass's last loop)."""
-    if kind[i] == WALL or pending[i]:
-        return
-    T = temperature[i]
-    acc[i, 1] += buoyancy(T, c_buo, gravity, T_a)
-    tdot[i] += radiation(T, c_rad, T_a, T_max)
-
-
 @njit(parallel=True, cache=True)
 def add_particle_terms(temperature, kind, pending, n, acc, tdot, c_buo, gravity, T_a, c_rad,
                        T_max):
     """Add buoyancy (eq. 10, +y) to `acc` and radiation (eq. 12) to `tdot`, in place, for
     non-pending fluid particles."""
     for i in prange(n):
-        particle_terms_of(i, temperature, kind, pending, acc, tdot, c_buo, gravity, T_a, c_rad,
-                          T_max)
-
-
-@njit(inline="always", cache=True)
-def heating_of(i, temperature, heat_rate, heat_target, tdot, dt):
-    """Row `i`'s ignition heating over `dt` into `tdot`; at its target it stops heating (also
-    fused into `timestep.integrate`)."""
-    if heat_rate[i] > 0.0:
-        if temperature[i] >= heat_target[i]:
-            heat_rate[i] = 0.0
-        else:
-            tdot[i] += ignition_heating(temperature[i], heat_rate[i], heat_target[i], tdot[i],
-                                        dt)
+        if kind[i] == WALL or pending[i]:
+            continue
+        T = temperature[i]
+        acc[i, 1] += buoyancy(T, c_buo, gravity, T_a)
+        tdot[i] += radiation(T, c_rad, T_a, T_max)
 
 
 @njit(parallel=True, cache=True)
@@ -63,4 +42,9 @@ def add_ignition_heating(temperature, heat_rate, heat_target, tdot, n, dt):
     """Add the heating of igniting flames to `tdot` for a step of `dt`; a flame that has reached
     its target stops heating (its `heat_rate` is set to 0)."""
     for i in prange(n):
-        heating_of(i, temperature, heat_rate, heat_target, tdot, dt)
+        if heat_rate[i] > 0.0:
+            if temperature[i] >= heat_target[i]:
+                heat_rate[i] = 0.0
+            else:
+                tdot[i] += ignition_heating(temperature[i], heat_rate[i], heat_target[i],
+                                            tdot[i], dt)
