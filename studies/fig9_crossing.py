@@ -11,7 +11,10 @@ sits at fig9a's source, (8, 3, 9.95)) and its (a) region (0 <= x < 49.8, y < 19.
 - when the front first passes x = 49.8, and when the head (the 99th percentile) does;
 - the longest stall of the front before it passes (or before the end):
   the longest span over which the front's running maximum rose by less than STALL_RISE;
-- the flames' mean temperature and x-velocity at the last frame.
+- the flames' mean temperature and x-velocity at the last frame;
+- flames pushed back near side 2: over frames 100-300, the flames within SIDE2_BAND of x = 49.8
+  inside the (a) region, and the share of them moving toward x- (v_x < 0), over all frames
+  together.
 
     python studies/fig9_crossing.py RUN [RUN ...] [--frames 5,20,100,160,200,300]
 
@@ -31,6 +34,8 @@ FIG9A_SOURCE = np.array([8.0, 3.0, 9.95])
 FIG9A_SIZE = np.array([49.8, 19.9, 19.9])
 VISIBLE_K = 700.0
 STALL_RISE = 0.5
+SIDE2_BAND = 5.0
+SIDE2_FRAMES = (100, 300)
 PAPER_FRAMES = (5, 20, 100, 160, 200, 300)
 
 
@@ -60,6 +65,7 @@ def measure(run_dir: Path) -> dict:
     shift = FIG9A_SOURCE - np.asarray(run.explosions[0].position)
     emitted = sum(e.count for e in run.explosions)
     times, fronts, heads, visible = [], [], [], []
+    near_side2 = pushed_back = 0
     last = {}
     for number, path in run.frames:
         f = read_fields(path, ["position", "kind", "temperature", "velocity", "time"])
@@ -70,6 +76,10 @@ def measure(run_dir: Path) -> dict:
         fronts.append(float(np.percentile(pos[:, 0], 90)) if len(pos) else np.nan)
         heads.append(float(np.percentile(pos[:, 0], 99)) if len(pos) else np.nan)
         visible.append(np.count_nonzero(in_region_a(pos) & (temp > VISIBLE_K)) / emitted)
+        if SIDE2_FRAMES[0] <= number <= SIDE2_FRAMES[1]:
+            near = in_region_a(pos) & (pos[:, 0] >= FIG9A_SIZE[0] - SIDE2_BAND)
+            near_side2 += int(np.count_nonzero(near))
+            pushed_back += int(np.count_nonzero(near & (f["velocity"][flames][:, 0] < 0)))
         last = {"frame": number, "T": float(temp.mean()) if len(temp) else np.nan,
                 "vx": float(f["velocity"][flames][:, 0].mean()) if len(temp) else np.nan}
     times, fronts, visible = np.array(times), np.array(fronts), np.array(visible)
@@ -83,6 +93,7 @@ def measure(run_dir: Path) -> dict:
         "run": run.label, "numbers": numbers, "front": fronts, "visible": visible,
         "t_cross": t_cross, "t_head": t_head, "stall": longest_stall(times[:end], fronts[:end]),
         "last": last, "steps": run.steps,
+        "side2": (near_side2, pushed_back / near_side2 if near_side2 else np.nan),
     }
 
 
@@ -95,7 +106,8 @@ def row(m: dict, frames) -> str:
     cross, head = (f"{m[k]:.1f} s" if m[k] is not None else "no" for k in ("t_cross", "t_head"))
     last = m["last"]
     return (f"| {m['run']} | " + " | ".join(cells) + f" | {cross} | {head} | {m['stall']:.1f} s | "
-            f"{last['T']:.0f} K, {last['vx']:+.2f} | {m['steps']} |")
+            f"{last['T']:.0f} K, {last['vx']:+.2f} | {m['side2'][0]:,}, {m['side2'][1]:.3f} | "
+            f"{m['steps']} |")
 
 
 def main(argv=None) -> None:
@@ -106,8 +118,8 @@ def main(argv=None) -> None:
     frames = [int(k) for k in args.frames.split(",")]
     print("| run | " + " | ".join(f"frame {k}: front / visible" for k in frames)
           + " | front past 49.8 | head (p99) past 49.8 | longest stall"
-          + " | last frame: flame T, v_x | steps |")
-    print("|---|" + "---|" * (len(frames) + 5))
+          + " | last frame: flame T, v_x | near side 2, share pushed back | steps |")
+    print("|---|" + "---|" * (len(frames) + 6))
     for run_dir in args.runs:
         print(row(measure(run_dir), frames), flush=True)
 

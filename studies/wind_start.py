@@ -29,7 +29,8 @@ OPEN = ("x-", "x+", "y+", "z-", "z+")
 
 
 def measure(packing: str, duration: float, cap: float | None, wind: tuple[float, float],
-            seed: int, variant: str = "farfield", impedance: float | None = None) -> None:
+            seed: int, variant: str = "farfield", impedance: float | None = None,
+            model: dict | None = None) -> None:
     from kazakami.scene import validate_scene
     from kazakami.simulation import Simulation
 
@@ -39,6 +40,7 @@ def measure(packing: str, duration: float, cap: float | None, wind: tuple[float,
         "boundary": {"y-": "wall", **{f: {"type": "outflow", "inflow": "upwind"} for f in OPEN},
                      "upwind": {"cap": cap, "variant": variant, "impedance": impedance}},
         "scene": {"duration": duration, "seed": seed},
+        "model": model or {},
     })
     sim = Simulation(scene)
     first_out = first_in = None
@@ -93,13 +95,17 @@ def main(argv=None) -> None:
                     help="[boundary.upwind] variant (farfield, the default)")
     ap.add_argument("--impedance", type=float, default=None,
                     help="[boundary.upwind] impedance (default: the variant's)")
+    ap.add_argument("--model", action="append", default=[], metavar="KEY=VALUE",
+                    help="a [model] constant, e.g. c_vis=0.0025 (repeatable; issue 25's readings)")
     args = ap.parse_args(argv)
+    model = {k: float(v) for k, _, v in (m.partition("=") for m in args.model)}
     wind = tuple(float(v) for v in args.wind.split(","))
     if len(wind) != 2:
         ap.error(f"--wind: expected two numbers u_x,u_z, got {args.wind!r}")
     machine = harness.print_header(f"wind start: u = {args.wind}, {args.duration:g} s")
     for packing in args.packing or ["disordered", "fcc"]:
-        measure(packing, args.duration, args.cap, wind, args.seed, args.variant, args.impedance)
+        measure(packing, args.duration, args.cap, wind, args.seed, args.variant, args.impedance,
+                model)
     harness.print_footer(machine)
 
 

@@ -205,6 +205,10 @@ def test_builtin_scenes_step(name):
             overrides += [
                 f"explosion[{i}].position={[min(p, l / 2) for p, l in zip(e.position, L)]}",
                 f"explosion[{i}].count=200", f"explosion[{i}].start=0.0",
+                # Fig. 9's jet lasts 8 s in a ball of radius 3: scaled to the cropped box, so
+                # that flames are due within the five steps
+                f"explosion[{i}].duration={min(e.duration, 0.05)}",
+                f"explosion[{i}].radius={min(e.radius, 1.0)}",
             ]
     sim = Simulation(load_scene(name, overrides=overrides))
     for _ in range(5):
