@@ -100,6 +100,19 @@ class Executor:
         return outcomes
 
 
+def run_frames(executor: Executor, tasks: Sequence[Task], folder: Path, desc: str,
+               progress: bool) -> list[str]:
+    """Run `tasks` (one per frame) on `executor`, whose workers must see `folder`; a Ctrl-C
+    there becomes `KeyboardInterrupt` here. Returns `"label: error"` for each failed task."""
+    with executor:
+        executor.check_shared(folder)
+        try:
+            outcomes = executor.run(tasks, desc=desc, progress=progress)
+        except Interrupted:
+            raise KeyboardInterrupt from None
+    return [f"{o.label}: {o.error}" for o in outcomes if o.error]
+
+
 def _heaviest_first(tasks: Sequence[Task]) -> list[Task]:
     return sorted(tasks, key=lambda t: -t.weight)
 

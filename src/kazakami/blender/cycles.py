@@ -166,16 +166,9 @@ def _render_here(job: CyclesJob, todo, name: str, progress: bool) -> None:
 
 
 def _render_on(executor, job: CyclesJob, todo, rdir: Path, progress: bool) -> None:
-    from ..executor import Interrupted, Task
+    from ..executor import Task, run_frames
 
     tasks = [Task(f"frame_{n:06d}", render_frames, (job, [(n, png)])) for n, png in todo]
-    with executor:
-        executor.check_shared(rdir)
-        try:
-            outcomes = executor.run(tasks, desc="cycles", progress=progress)
-        except Interrupted:
-            raise KeyboardInterrupt from None
-    failed = [o for o in outcomes if o.error]
+    failed = run_frames(executor, tasks, rdir, "cycles", progress)
     if failed:
-        raise BlenderFailed(f"{len(failed)} of {len(todo)} frames failed: "
-                          + "; ".join(f"{o.label}: {o.error}" for o in failed))
+        raise BlenderFailed(f"{len(failed)} of {len(todo)} frames failed: " + "; ".join(failed))

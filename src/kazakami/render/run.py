@@ -7,7 +7,7 @@ from pathlib import Path
 import imageio.v3 as iio
 from pydantic import ValidationError
 
-from ..executor import Interrupted, Task
+from ..executor import Task, run_frames
 from ..io.atomic import atomic_open
 from ..io.run_reader import load_frame, one_line, read_run, resolve_frames
 from ..progress import progress_bar
@@ -105,13 +105,6 @@ def _render_on(executor, todo, settings, rdir: Path, progress: bool) -> None:
     render_png(*todo[0], settings)  # here first: the kernels compiled into numba's cache
     tasks = [Task(png.stem, render_png, (src.absolute(), png.absolute(), settings))
              for src, png in todo[1:]]
-    with executor:
-        executor.check_shared(rdir)
-        try:
-            outcomes = executor.run(tasks, desc="render", progress=progress)
-        except Interrupted:
-            raise KeyboardInterrupt from None
-    failed = [o for o in outcomes if o.error]
+    failed = run_frames(executor, tasks, rdir, "render", progress)
     if failed:
-        raise RenderError(f"{len(failed)} of {len(todo)} frames failed: "
-                          + "; ".join(f"{o.label}: {o.error}" for o in failed))
+        raise RenderError(f"{len(failed)} of {len(todo)} frames failed: " + "; ".join(failed))
