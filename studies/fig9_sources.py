@@ -25,9 +25,13 @@ from fig9_crossing import measure, row
 
 E = "explosion[0]."
 JET = [f'{E}drive="jet"']
+#: The 1-s puff of a71bc76, which every variant starts from: the built-in Fig. 9 scenes carry
+#: the jet since 385c26a, so the variants name the puff's keys rather than inherit them.
+PUFF = [f'{E}mode="ignite"', f'{E}drive="flames"', f"{E}radius=1.5", f"{E}duration=1.0",
+        f"{E}velocity=[10.0, 0.0, 0.0]", 'model.t_max="source"']
 
-#: name -> overrides. Today's source is `ignite`, 1 s, speed 10, 1800 K, radius 1.5 at 50,000
-#: flames (the built-in scenes); every variant keeps the count and the model constants.
+#: name -> overrides on PUFF (`ignite`, 1 s, speed 10, 1800 K, radius 1.5, 50,000 flames);
+#: every variant keeps the count and the model constants.
 VARIANTS = {
     "puff": [],
     "puff-current": ['model.t_max="current"'],
@@ -108,13 +112,13 @@ def main(argv=None) -> None:
         variants[name] = [o for o in overrides.split(";") if o]
     if args.list:
         for name, overrides in variants.items():
-            print(name, " ".join(f"--set '{o}'" for o in overrides))
+            print(name, " ".join(f"--set '{o}'" for o in [*PUFF, *overrides]))
         return
     if args.output is None:
         ap.error("-o OUT is required")
     names = args.only.split(",") if args.only else list(variants)
-    scenes = {n: load_scene(args.scene, overrides=variants[n], resolution=args.resolution)
-              for n in names}
+    scenes = {n: load_scene(args.scene, overrides=[*PUFF, *variants[n]],
+                            resolution=args.resolution) for n in names}
     manifest = {"study": "fig9_sources", "scene": args.scene, "resolution": args.resolution,
                 "variants": {n: variants[n] for n in names}}
     result = run_plan(args.output, "study.json", manifest, scenes, fixed=["scene", "resolution"])
