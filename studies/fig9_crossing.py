@@ -60,37 +60,42 @@ def longest_stall(times: np.ndarray, front: np.ndarray, rise: float = STALL_RISE
     return float(best)
 
 
+def first_time(times: np.ndarray, series: np.ndarray, level: float) -> float | None:
+    """The first time at which `series` reaches `level`, None if it never does."""
+    reached = np.flatnonzero(series >= level)
+    return float(times[reached[0]]) if len(reached) else None
+
+
 def measure(run_dir: Path) -> dict:
     run = read_run(run_dir, allow_unfinished=True)
     shift = FIG9A_SOURCE - np.asarray(run.explosions[0].position)
     emitted = sum(e.count for e in run.explosions)
     times, fronts, heads, visible = [], [], [], []
     near_side2 = pushed_back = 0
-    last = {}
     for number, path in run.frames:
         f = read_fields(path, ["position", "kind", "temperature", "velocity", "time"])
         flames = f["kind"] == 1
         pos = f["position"][flames].astype(np.float64) + shift
-        temp = f["temperature"][flames]
+        temp, vx = f["temperature"][flames], f["velocity"][flames][:, 0]
+        inside = in_region_a(pos)
         times.append(float(f["time"]))
         fronts.append(float(np.percentile(pos[:, 0], 90)) if len(pos) else np.nan)
         heads.append(float(np.percentile(pos[:, 0], 99)) if len(pos) else np.nan)
-        visible.append(np.count_nonzero(in_region_a(pos) & (temp > VISIBLE_K)) / emitted)
+        visible.append(np.count_nonzero(inside & (temp > VISIBLE_K)) / emitted)
         if SIDE2_FRAMES[0] <= number <= SIDE2_FRAMES[1]:
-            near = in_region_a(pos) & (pos[:, 0] >= FIG9A_SIZE[0] - SIDE2_BAND)
+            near = inside & (pos[:, 0] >= FIG9A_SIZE[0] - SIDE2_BAND)
             near_side2 += int(np.count_nonzero(near))
-            pushed_back += int(np.count_nonzero(near & (f["velocity"][flames][:, 0] < 0)))
-        last = {"frame": number, "T": float(temp.mean()) if len(temp) else np.nan,
-                "vx": float(f["velocity"][flames][:, 0].mean()) if len(temp) else np.nan}
-    times, fronts, visible = np.array(times), np.array(fronts), np.array(visible)
+            pushed_back += int(np.count_nonzero(near & (vx < 0)))
+    last = {"T": float(temp.mean()) if len(temp) else np.nan,
+            "vx": float(vx.mean()) if len(vx) else np.nan}
+    times, fronts, heads = np.array(times), np.array(fronts), np.array(heads)
     numbers = np.array([n for n, _ in run.frames])
     crossed = np.flatnonzero(fronts >= FIG9A_SIZE[0])
-    t_cross = float(times[crossed[0]]) if len(crossed) else None
-    head_crossed = np.flatnonzero(np.array(heads) >= FIG9A_SIZE[0])
-    t_head = float(times[head_crossed[0]]) if len(head_crossed) else None
+    t_cross = first_time(times, fronts, FIG9A_SIZE[0])
+    t_head = first_time(times, heads, FIG9A_SIZE[0])
     end = crossed[0] + 1 if len(crossed) else np.count_nonzero(np.isfinite(fronts))
     return {
-        "run": run.label, "numbers": numbers, "front": fronts, "visible": visible,
+        "run": run.label, "numbers": numbers, "front": fronts, "visible": np.array(visible),
         "t_cross": t_cross, "t_head": t_head, "stall": longest_stall(times[:end], fronts[:end]),
         "last": last, "steps": run.steps,
         "side2": (near_side2, pushed_back / near_side2 if near_side2 else np.nan),

@@ -10,7 +10,6 @@ Layout::
 from __future__ import annotations
 
 import math
-import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,8 +20,9 @@ from pydantic import ValidationError
 from ..scene.render_settings import RenderSettings
 from .errors import RunFolderError
 from .frame_selection import parse_frames, select_frames
+from .frames import FRAME_DIR
+from .frames import list_frames as complete_frames
 
-FRAME_RE = re.compile(r"^frame_(\d{6})\.npz$")
 FRAME_KEYS = ("position", "temperature", "radius", "kind", "domain_size")
 
 
@@ -43,15 +43,11 @@ def list_frames(run_dir) -> dict[int, Path]:
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise RunFolderError(f"run folder not found: {run_dir}")
-    fdir = run_dir / "frames"
+    fdir = run_dir / FRAME_DIR
     if not fdir.is_dir():
         raise RunFolderError(f"no frames folder in {run_dir} (expected {fdir})")
-    out = {}
-    for p in fdir.iterdir():
-        m = FRAME_RE.match(p.name)
-        if m and p.is_file():
-            out[int(m.group(1))] = p
-    return dict(sorted(out.items()))
+    return {int(p.stem.removeprefix("frame_")): p for p in complete_frames(run_dir)
+            if p.is_file()}
 
 
 def load_frame(path) -> dict:
