@@ -185,7 +185,9 @@ class UpwindInflow(BoundaryRule):
         s, lat = self.scene, self.lattice
         c = factor * sound_speed(lat.spacing, s.model.c_int, lat.r_air, s.air.mass)
         return FaceImpedance(self.faces, np.array(lat.size, np.float64), lat.spacing, c,
-                             s.air.velocity, s.model.c_buo > 0, s.air.temperature)
+                             s.air.velocity, s.model.c_buo > 0, s.air.temperature,
+                             s.air.temperature if self.cfg.hot_exit_mode == "any" else np.inf,
+                             self.cfg.v_min)
 
     def before_integrate(self, particles, dt: float) -> None:
         if self.impedance is not None:

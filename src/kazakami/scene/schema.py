@@ -205,12 +205,20 @@ class Upwind(_Table):
     # the outside air's resistance at the faces in units of its acoustic impedance rho c;
     # default 10 for "farfield", 0 (none) for the others (kazakami.boundaries.impedance)
     impedance: NonNegative | None = None
+    # where the impedance leaves hot gas alone: "top", rising through y+ under buoyancy;
+    # "any" (default), also leaving through any face faster than v_min
+    # (kazakami.boundaries.impedance); written out only where there is an impedance
+    hot_exit: Literal["top", "any"] | None = None
 
     @property
     def impedance_factor(self) -> float:
         if self.impedance is not None:
             return self.impedance
         return FARFIELD_IMPEDANCE if self.variant == "farfield" else 0.0
+
+    @property
+    def hot_exit_mode(self) -> str:
+        return self.hot_exit or "any"
 
     @property
     def exclusion_factor(self) -> float:
@@ -355,6 +363,8 @@ class Scene(_Table):
         resolved = d["boundary"]["upwind"] | {"exclusion": upwind.exclusion_factor,
                                               "cap": upwind.cap_factor,
                                               "impedance": upwind.impedance_factor}
+        if upwind.impedance_factor > 0:
+            resolved["hot_exit"] = upwind.hot_exit_mode
         d["boundary"] = {"setting": self.boundary.setting, **faces,
                          "upwind": {k: resolved[k] for k in Upwind.model_fields if k in resolved},
                          "inflow": d["boundary"]["inflow"]}
