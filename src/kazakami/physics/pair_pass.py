@@ -54,13 +54,76 @@ def _receives(i, kind, pending):
 
 
 @njit(inline="always", cache=True)
-def _pairs_of(i, forward, pos, vel, temp, radius, kind, pending, origin, gh, gd, gs, r_other_max,
-              c_int, c_con, wkind, acc, u_sum, density, stiffness, tdot, wall_weight):
-    """The pairs of row `i` with the rows of one grid (cells `gs`, size `gh`, dims `gd`), each
-    pair's terms added to both rows that receive them. With `forward` only partners `j > i`
-    (so that a pair within one grid is taken once, by its lower row); without it, every
-    partner (the pairs of a large row with the small ones). Returns the force of the wall
-    partners on `i` (x, y, z; repulsion, for the log's wall impulse)."""
+def _window_lines(forward, i0, cx, cy, cz0, cz1, reach, gd, gs, ranges):
+    """The row ranges of the candidates of a block of rows, `i0` onwards, of cells `cz0..cz1` of
+    line `(cx, cy)` of one grid (size `gd`, cells `gs`), whose partners lie within `reach`
+    cells: up to `(2 reach + 1)^2` lines, each one contiguous range of rows (cells along z are
+    adjacent in memory), written into `ranges` in row order. With `forward` only the lines at
+    or after the block's own, and its own from `i0` (the block's first row): a pair within one
+    grid is taken once, by its lower row. Returns the number of ranges and their total rows."""
+    nr = 0
+    total = 0
+    for ax in range(cx if forward else max(cx - reach, 0), min(cx + reach, gd[0] - 1) + 1):
+        ay0 = cy if forward and ax == cx else max(cy - reach, 0)
+        for ay in range(ay0, min(cy + reach, gd[1] - 1) + 1):
+            row = (ax * gd[1] + ay) * gd[2]
+            j0 = gs[row + max(cz0 - reach, 0)]
+            if forward and ax == cx and ay == cy:
+                j0 = i0
+            j1 = gs[row + min(cz1 + reach, gd[2] - 1) + 1]
+            if j1 > j0:
+                ranges[nr, 0] = j0
+                ranges[nr, 1] = j1
+                nr += 1
+                total += j1 - j0
+    return nr, total
+
+
+@njit(inline="always", cache=True)
+def _gather(ranges, nr, pos, radius, wx, wy, wz, wr, wj):
+    """The window: the positions, radii and rows of `ranges` copied into contiguous local
+    arrays (structure of arrays), in row order, so that the distance test is a loop over
+    unit-stride arrays."""
+    k = np.uint64(0)
+    for q in range(nr):
+        j0 = np.uint64(ranges[q, 0])
+        for j in range(j0, np.uint64(ranges[q, 1])):  # unsigned: no wrap-around (see _hits)
+            wx[k] = pos[j, 0]
+            wy[k] = pos[j, 1]
+            wz[k] = pos[j, 2]
+            wr[k] = radius[j]
+            wj[k] = j
+            k += np.uint64(1)
+    return k
+
+
+@njit(inline="always", cache=True)
+def _hits(xi, yi, zi, ri, wx, wy, wz, wr, k0, k1, hit, idx):
+    """The candidates `k0 <= k < k1` of the window that interact with (xi, yi, zi, ri)
+    (`d < r_i + r_j`), as a compact list `idx[:m]` in window order; returns `m`. The test is
+    branch-free and unit-stride, a loop LLVM vectorises; the list is built without a branch."""
+    # unsigned indices: numba adds no wrap-around of negative ones, which would keep LLVM
+    # from loading four candidates at once
+    for k in range(np.uint64(k0), np.uint64(k1)):
+        dx = xi - wx[k]
+        dy = yi - wy[k]
+        dz = zi - wz[k]
+        R = ri + wr[k]
+        hit[k] = dx * dx + dy * dy + dz * dz < R * R
+    m = np.uint64(0)
+    for k in range(np.uint64(k0), np.uint64(k1)):
+        idx[m] = k
+        m += np.uint64(hit[k])
+    return m
+
+
+@njit(inline="always", cache=True)
+def _add_pairs(i, wx, wy, wz, wr, wj, idx, m, pos, vel, temp, radius, kind, pending, c_int,
+               c_con, wkind, acc, u_sum, density, stiffness, tdot, wall_weight):
+    """The terms of the pairs of row `i` with the window's entries `idx[:m]` (its interacting
+    partners, rows `wj[idx]`, in row order), each pair's terms added to both rows that receive
+    them. Returns the force of the wall partners on `i` (x, y, z; repulsion, for the log's wall
+    impulse)."""
     xi = pos[i, 0]
     yi = pos[i, 1]
     zi = pos[i, 2]
@@ -84,69 +147,52 @@ def _pairs_of(i, forward, pos, vel, temp, radius, kind, pending, origin, gh, gd,
     wfx = 0.0
     wfy = 0.0
     wfz = 0.0
-    reach = int(math.ceil((ri + r_other_max) / gh))
-    cx = cell_coord(xi, origin[0], gh, gd[0])
-    cy = cell_coord(yi, origin[1], gh, gd[1])
-    cz = cell_coord(zi, origin[2], gh, gd[2])
-    # rows are in cell order, x-major: columns before i's (and lines before its own in its
-    # column) hold only rows j < i
-    for ax in range(max(cx - reach, 0) if not forward else cx, min(cx + reach, gd[0] - 1) + 1):
-        ay0 = cy if forward and ax == cx else max(cy - reach, 0)
-        for ay in range(ay0, min(cy + reach, gd[1] - 1) + 1):
-            row = (ax * gd[1] + ay) * gd[2]
-            c0 = row + max(cz - reach, 0)
-            c1 = row + min(cz + reach, gd[2] - 1)
-            j0 = gs[c0]
-            if forward and ax == cx and ay == cy:
-                j0 = max(j0, i + 1)
-            # cells along z are adjacent in memory: one contiguous row range
-            for j in range(j0, gs[c1 + 1]):  # never i: it is in its own cell, before j0
-                dx = xi - pos[j, 0]
-                dy = yi - pos[j, 1]
-                dz = zi - pos[j, 2]
-                R = ri + radius[j]
-                d2 = dx * dx + dy * dy + dz * dz
-                if d2 >= R * R:
-                    continue
-                recv_j = _receives(j, kind, pending)
-                if not (recv_i or recv_j):
-                    continue
-                d = math.sqrt(d2)
-                w = weight(d, R, wkind)
-                f = repulsion(c_int, w, d) / d if d > 0.0 else 0.0
-                k = c_int * weight_slope(d, R, wkind)
-                if recv_i:
-                    fx += f * dx
-                    fy += f * dy
-                    fz += f * dz
-                    sx += w * vel[j, 0]
-                    sy += w * vel[j, 1]
-                    sz += w * vel[j, 2]
-                    wsum += w
-                    K += k
-                    if kind[j] != WALL:
-                        dT += conduction(c_con, w, temp[j] - Ti)
-                    else:
-                        ww += w
-                        wfx += f * dx
-                        wfy += f * dy
-                        wfz += f * dz
-                if recv_j:
-                    acc[j, 0] -= f * dx
-                    acc[j, 1] -= f * dy
-                    acc[j, 2] -= f * dz
-                    u_sum[j, 0] += w * uix
-                    u_sum[j, 1] += w * uiy
-                    u_sum[j, 2] += w * uiz
-                    density[j] += w
-                    stiffness[j] += k
-                    if not wall_i:
-                        tdot[j] += conduction(c_con, w, Ti - temp[j])
-                    else:
-                        wall_weight[j] += w
-                        wfx -= f * dx
-                        wfy -= f * dy
-                        wfz -= f * dz
+    for q in range(m):
+        k = idx[q]
+        j = np.uint64(wj[k])  # unsigned: no wrap-around code on the many accesses to row j
+        recv_j = _receives(j, kind, pending)
+        if not (recv_i or recv_j):
+            continue
+        dx = xi - wx[k]
+        dy = yi - wy[k]
+        dz = zi - wz[k]
+        R = ri + wr[k]
+        d = math.sqrt(dx * dx + dy * dy + dz * dz)
+        w = weight(d, R, wkind)
+        f = repulsion(c_int, w, d) / d if d > 0.0 else 0.0
+        kk = c_int * weight_slope(d, R, wkind)
+        if recv_i:
+            fx += f * dx
+            fy += f * dy
+            fz += f * dz
+            sx += w * vel[j, 0]
+            sy += w * vel[j, 1]
+            sz += w * vel[j, 2]
+            wsum += w
+            K += kk
+            if kind[j] != WALL:
+                dT += conduction(c_con, w, temp[j] - Ti)
+            else:
+                ww += w
+                wfx += f * dx
+                wfy += f * dy
+                wfz += f * dz
+        if recv_j:
+            acc[j, 0] -= f * dx
+            acc[j, 1] -= f * dy
+            acc[j, 2] -= f * dz
+            u_sum[j, 0] += w * uix
+            u_sum[j, 1] += w * uiy
+            u_sum[j, 2] += w * uiz
+            density[j] += w
+            stiffness[j] += kk
+            if not wall_i:
+                tdot[j] += conduction(c_con, w, Ti - temp[j])
+            else:
+                wall_weight[j] += w
+                wfx -= f * dx
+                wfy -= f * dy
+                wfz -= f * dz
     if recv_i:
         acc[i, 0] += fx
         acc[i, 1] += fy
@@ -161,25 +207,74 @@ def _pairs_of(i, forward, pos, vel, temp, radius, kind, pending, origin, gh, gd,
     return wfx, wfy, wfz
 
 
+@njit(inline="always", cache=True)
+def _block_pairs(forward, i0, i1, cx, cy, cz0, cz1, reach, gd, gs, pos, vel, temp, radius, kind,
+                 pending, c_int, c_con, wkind, acc, u_sum, density, stiffness, tdot,
+                 wall_weight, scratch, wall):
+    """The pairs of the block of rows `i0..i1` (cells `cz0..cz1` of line `(cx, cy)` of one grid,
+    or one row of another grid with `forward` false) with the rows of that grid: the window of
+    their candidates gathered once, then for each row the branch-free test against it and the
+    terms of the pairs found. Adds each row's wall partners' force to `wall` (x, y, z).
+    Returns False (and does nothing) if the window does not fit the scratch arrays."""
+    ranges, wx, wy, wz, wr, wj, hit, idx = scratch
+    nr, total = _window_lines(forward, i0, cx, cy, cz0, cz1, reach, gd, gs, ranges)
+    if total > len(wx):
+        return False
+    w = _gather(ranges, nr, pos, radius, wx, wy, wz, wr, wj)
+    for i in range(i0, i1):
+        # with `forward` the window starts with the block's own rows: partners j > i only
+        k0 = i - i0 + 1 if forward else 0
+        m = _hits(pos[i, 0], pos[i, 1], pos[i, 2], radius[i], wx, wy, wz, wr, k0, w, hit, idx)
+        if m == 0:
+            continue
+        ax, ay, az = _add_pairs(i, wx, wy, wz, wr, wj, idx, m, pos, vel, temp, radius, kind,
+                                pending, c_int, c_con, wkind, acc, u_sum, density, stiffness,
+                                tdot, wall_weight)
+        wall[0] += ax
+        wall[1] += ay
+        wall[2] += az
+    return True
+
+
+@njit(inline="always", cache=True)
+def _scratch(capacity, lines):
+    return (np.empty((lines, 2), np.int64), np.empty(capacity), np.empty(capacity),
+            np.empty(capacity), np.empty(capacity), np.empty(capacity, np.int64),
+            np.empty(capacity, np.bool_), np.empty(capacity, np.int64))
+
+
+# Fine cells per block of small rows: the block's window spans BLOCK_CELLS + 2 cells along z.
+BLOCK_CELLS = 1
+
+
 @njit(parallel=True, cache=True)
 def _small_pairs(parity, pos, vel, temp, radius, kind, pending, origin, h, dims, start,
                  r_small_max, c_int, c_con, wkind, acc, u_sum, density, stiffness, tdot,
                  wall_weight):
     """The pairs among the small rows, by columns of fine cells (one x index) of one parity.
     A row of column `a` touches only rows of columns `a` and `a + 1` (the fine cell is as wide
-    as the longest small pair), so the columns of one parity never write the same row."""
+    as the longest small pair), so the columns of one parity never write the same row. Within
+    a column, blocks of BLOCK_CELLS cells along z share one window of candidates."""
     per_column = dims[1] * dims[2]
     columns = (dims[0] - parity + 1) // 2
     wall = np.zeros((columns, 3))
     for c in prange(columns):
         a = 2 * c + parity
-        for i in range(start[a * per_column], start[(a + 1) * per_column]):
-            wx, wy, wz = _pairs_of(i, True, pos, vel, temp, radius, kind, pending, origin, h,
-                                   dims, start, r_small_max, c_int, c_con, wkind, acc, u_sum,
-                                   density, stiffness, tdot, wall_weight)
-            wall[c, 0] += wx
-            wall[c, 1] += wy
-            wall[c, 2] += wz
+        # every candidate lies in columns a and a + 1
+        capacity = start[min(a + 2, dims[0]) * per_column] - start[a * per_column]
+        scratch = _scratch(capacity, 9)
+        for ay in range(dims[1]):
+            row = (a * dims[1] + ay) * dims[2]
+            for cz0 in range(0, dims[2], BLOCK_CELLS):
+                cz1 = min(cz0 + BLOCK_CELLS, dims[2]) - 1
+                i0 = start[row + cz0]
+                i1 = start[row + cz1 + 1]
+                if i1 == i0:
+                    continue
+                if not _block_pairs(True, i0, i1, a, ay, cz0, cz1, 1, dims, start, pos, vel,
+                                    temp, radius, kind, pending, c_int, c_con, wkind, acc, u_sum,
+                                    density, stiffness, tdot, wall_weight, scratch, wall[c]):
+                    wall[c, :] = np.nan  # cannot happen: the scratch holds columns a, a + 1
     return wall[:, 0].sum(), wall[:, 1].sum(), wall[:, 2].sum()
 
 
@@ -198,16 +293,42 @@ def _large_pairs(parity, pos, vel, temp, radius, kind, pending, origin, h, dims,
     for c in prange(own):
         slab = 2 * c + parity
         a1 = min(2 * slab + 2, cdims[0])
-        for i in range(cstart[2 * slab * per_column], cstart[a1 * per_column]):
-            wx, wy, wz = _pairs_of(i, False, pos, vel, temp, radius, kind, pending, origin, h,
-                                   dims, start, r_small_max, c_int, c_con, wkind, acc, u_sum,
-                                   density, stiffness, tdot, wall_weight)
-            wx2, wy2, wz2 = _pairs_of(i, True, pos, vel, temp, radius, kind, pending, origin, H,
-                                      cdims, cstart, r_large_max, c_int, c_con, wkind, acc,
-                                      u_sum, density, stiffness, tdot, wall_weight)
-            wall[c, 0] += wx + wx2
-            wall[c, 1] += wy + wy2
-            wall[c, 2] += wz + wz2
+        i_first = cstart[2 * slab * per_column]
+        i_end = cstart[a1 * per_column]
+        if i_end == i_first:
+            continue
+        # the candidates: the small rows of the fine columns within reach of the slab's large
+        # rows (coarse columns 2 slab .. a1 - 1), and the large rows of coarse columns
+        # 2 slab .. a1 (forward)
+        reach_f = int(math.ceil((r_large_max + r_small_max) / h))
+        f0 = max(cell_coord(origin[0] + 2 * slab * H, origin[0], h, dims[0]) - reach_f - 1, 0)
+        f1 = min(cell_coord(origin[0] + a1 * H, origin[0], h, dims[0]) + reach_f + 2, dims[0])
+        fine = start[f1 * dims[1] * dims[2]] - start[f0 * dims[1] * dims[2]]
+        coarse = cstart[min(a1 + 1, cdims[0]) * per_column] - i_first
+        lines = (2 * reach_f + 1) ** 2
+        scratch = _scratch(max(fine, coarse), max(lines, 9))
+        rowwall = np.zeros((2, 3))
+        for i in range(i_first, i_end):
+            ri = radius[i]
+            rowwall[:, :] = 0.0
+            reach = int(math.ceil((ri + r_small_max) / h))
+            cz = cell_coord(pos[i, 2], origin[2], h, dims[2])
+            ok = _block_pairs(False, i, i + 1, cell_coord(pos[i, 0], origin[0], h, dims[0]),
+                              cell_coord(pos[i, 1], origin[1], h, dims[1]), cz, cz, reach, dims,
+                              start, pos, vel, temp, radius, kind, pending, c_int, c_con, wkind,
+                              acc, u_sum, density, stiffness, tdot, wall_weight, scratch,
+                              rowwall[0])
+            reach = int(math.ceil((ri + r_large_max) / H))
+            cz = cell_coord(pos[i, 2], origin[2], H, cdims[2])
+            ok &= _block_pairs(True, i, i + 1, cell_coord(pos[i, 0], origin[0], H, cdims[0]),
+                               cell_coord(pos[i, 1], origin[1], H, cdims[1]), cz, cz, reach,
+                               cdims, cstart, pos, vel, temp, radius, kind, pending, c_int,
+                               c_con, wkind, acc, u_sum, density, stiffness, tdot, wall_weight,
+                               scratch, rowwall[1])
+            if not ok:
+                wall[c, :] = np.nan  # cannot happen: the scratch holds every candidate
+            for a in range(3):
+                wall[c, a] += rowwall[0, a] + rowwall[1, a]
     return wall[:, 0].sum(), wall[:, 1].sum(), wall[:, 2].sum()
 
 
