@@ -240,7 +240,7 @@ def _block_pairs(forward, i0, i1, cx, cy, cz0, cz1, reach, gd, gs, pos, vel, tem
 def _scratch(capacity, lines):
     return (np.empty((lines, 2), np.int64), np.empty(capacity), np.empty(capacity),
             np.empty(capacity), np.empty(capacity), np.empty(capacity, np.int64),
-            np.empty(capacity, np.bool_), np.empty(capacity, np.int64))
+            np.empty(capacity, np.bool_), np.empty(capacity, np.uint64))
 
 
 # Fine cells per block of small rows: the block's window spans BLOCK_CELLS + 2 cells along z.
