@@ -17,13 +17,16 @@ def _w(d, R, mps):
 
 def pair_pass_reference(pos, vel, temp, mass, radius, kind, pending, box, open_face, c_dis,
                         c_int, c_vis, c_con, mps=False):
-    """All-pairs version of `kazakami.physics.pair_pass` (same outputs, same definitions)."""
+    """All-pairs version of `kazakami.physics.pair_pass` (same outputs, same definitions), and
+    `wall_force`, the walls' total force on the gas: the repulsion of each wall neighbour and
+    the viscous drag of the walls at rest, `-c_vis u_i sum_wall w_ij / sum_j w_ij`."""
     n = len(pos)
     acc = np.zeros((n, 3))
     tdot = np.zeros(n)
     rho = np.zeros(n)
     K = np.zeros(n)
     uavg = vel.copy()
+    wall_force = np.zeros(3)
     for i in range(n):
         if kind[i] == WALL or pending[i]:
             continue
@@ -31,6 +34,7 @@ def pair_pass_reference(pos, vel, temp, mass, radius, kind, pending, box, open_f
         visc = np.zeros(3)
         usum = vel[i].copy()
         wsum = 0.0
+        w_wall = 0.0
         for j in range(n):
             if j == i:
                 continue
@@ -47,6 +51,9 @@ def pair_pass_reference(pos, vel, temp, mass, radius, kind, pending, box, open_f
             K[i] += c_int * slope
             if kind[j] != WALL:
                 tdot[i] += c_con * w * (temp[j] - temp[i])
+            else:
+                wall_force += c_int * w * dx / d
+                w_wall += w
         for face in range(6):
             if not open_face[face]:
                 continue
@@ -64,7 +71,8 @@ def pair_pass_reference(pos, vel, temp, mass, radius, kind, pending, box, open_f
             K[i] += c_int * slope
         if wsum > 0:
             f += c_vis * visc / wsum
+            wall_force -= c_vis * w_wall / wsum * vel[i]
         acc[i] = f / mass[i]
         rho[i] = wsum
         uavg[i] = usum / (1 + wsum)
-    return dict(acc=acc, tdot=tdot, density=rho, stiffness=K, u_avg=uavg)
+    return dict(acc=acc, tdot=tdot, density=rho, stiffness=K, u_avg=uavg, wall_force=wall_force)

@@ -24,23 +24,57 @@ def _cloud(seed, n=700):
     return p, box
 
 
+def _assert_equals_all_pairs(p, box, open_face, wkind, rtol=1e-10):
+    """The pair pass on `p` (binned here) against the all-pairs reference, every output and
+    the walls' total force; returns the reference."""
+    grid = bin_particles(p, box, 1.1 * R_AIR)
+    out = pair_pass(p, grid, box, open_face, 0.8, 15.0, 0.1, 0.5, wkind)
+    ref = pair_pass_reference(p.position, p.velocity, p.temperature, p.mass, p.radius, p.kind,
+                              p.pending, box, open_face, 0.8, 15.0, 0.1, 0.5, mps=wkind == MPS)
+    for name, expected in ref.items():
+        got = np.asarray(out.wall_force) if name == "wall_force" else getattr(out, name)[: p.n]
+        scale = max(1.0, np.abs(expected).max())
+        assert np.abs(got - expected).max() <= rtol * scale, name
+    return grid, ref
+
+
 @pytest.mark.parametrize("faces", [[1, 1, 0, 1, 1, 0], [0, 0, 0, 0, 0, 0], [1, 1, 1, 1, 1, 1]],
                          ids=["open-sides", "walls", "open"])
 @pytest.mark.parametrize("wkind", [LINEAR, MPS], ids=["linear", "mps"])
 @pytest.mark.parametrize("seed", [0, 1])
 def test_cell_list_equals_all_pairs(seed, wkind, faces):
     p, box = _cloud(seed)
-    open_face = np.array(faces, bool)
-    grid = bin_particles(p, box, 1.1 * R_AIR)
+    grid, ref = _assert_equals_all_pairs(p, box, np.array(faces, bool), wkind)
     assert grid.has_large and 0 < grid.n_small < p.n
-    out = pair_pass(p, grid, box, open_face, 0.8, 15.0, 0.1, 0.5, wkind)
-    ref = pair_pass_reference(p.position, p.velocity, p.temperature, p.mass, p.radius, p.kind,
-                              p.pending, box, open_face, 0.8, 15.0, 0.1, 0.5, mps=wkind == MPS)
-    for name, expected in ref.items():
-        got = getattr(out, name)[: p.n]
-        scale = max(1.0, np.abs(expected).max())
-        assert np.abs(got - expected).max() <= 1e-10 * scale, name
     assert (ref["density"] > 0).sum() > 0.5 * p.n  # the cloud really has neighbours
+    assert np.abs(ref["wall_force"]).max() > 0  # and wall neighbours
+
+
+@pytest.mark.parametrize("wkind", [LINEAR, MPS], ids=["linear", "mps"])
+def test_crowded_cells_and_particles_outside_the_grid_equal_all_pairs(wkind):
+    """The kernel's windows (a block of rows of one cell against the candidates of the lines
+    around it, gathered once) where cells hold many rows, large rows crowd one coarse cell,
+    and rows lie beyond the faces and beyond the grid's pad (clamped into its edge cells), as
+    pending inflow outside a periodic face does: x periodic (open to the kernel), y and z
+    walls."""
+    rng = np.random.default_rng(11)
+    box = np.array([2.0, 1.5, 1.5])
+    n = 600
+    pos = np.concatenate([
+        rng.normal([1.0, 0.75, 0.75], 0.12, (250, 3)),  # a crowded clump, many rows per cell
+        rng.uniform(0.0, 1.0, (250, 3)) * box,
+        rng.uniform([-1.2, 0.0, 0.0], [0.1, 1.5, 1.5], (50, 3)),  # beyond x-, past the pad
+        rng.uniform([1.9, -0.2, 1.4], [3.1, 0.2, 2.4], (50, 3)),  # beyond x+, y- and z+
+    ])
+    radius = np.where(rng.random(n) < 0.25, rng.choice([1.4, 1.84], n), 1.0) * R_AIR
+    kind = rng.choice([0, 1, 2], n, p=[0.5, 0.3, 0.2]).astype(np.uint8)
+    p = Particles()
+    p.add(pos, velocity=rng.normal(size=(n, 3)), temperature=rng.uniform(288, 1800, n),
+          mass=0.025, radius=radius, kind=kind, pending=(rng.random(n) < 0.1) | (pos[:, 0] < 0))
+    grid, ref = _assert_equals_all_pairs(p, box, np.array([1, 1, 0, 0, 0, 0], bool), wkind)
+    assert grid.has_large
+    assert np.diff(grid.start).max() >= 8  # really crowded
+    assert (ref["density"] > 0).sum() > 0.5 * p.n
 
 
 def test_binning_keeps_particles_and_ids():
@@ -55,25 +89,31 @@ def test_binning_keeps_particles_and_ids():
     assert grid.start[-1] == grid.n_small and grid.cstart[-1] == p.n
 
 
-def test_pair_pass_does_not_depend_on_the_thread_count():
+@pytest.mark.parametrize("wkind", [LINEAR, MPS], ids=["linear", "mps"])
+def test_pair_pass_does_not_depend_on_the_thread_count(wkind):
     """Each pair is added to both its rows, by columns of cells that never share a row within
-    one parallel loop: one thread and two give the same bits (a race would not)."""
+    one parallel loop: one thread and two give the same bits (a race would not), the walls'
+    total force included."""
     import numba
 
     p, box = _cloud(4, n=1500)
     open_face = np.array([1, 1, 0, 1, 1, 0], bool)
     grid = bin_particles(p, box, 1.1 * R_AIR)
+    assert grid.dims[0] >= 8 and grid.cdims[0] >= 6  # several columns and slabs per parity
+    names = ("acc", "u_avg", "density", "stiffness", "tdot")
     threads = numba.get_num_threads()
+    runs = []
     try:
-        numba.set_num_threads(1)
-        one = pair_pass(p, grid, box, open_face, 0.8, 15.0, 0.1, 0.5, MPS)
-        one = {k: getattr(one, k)[: p.n].copy() for k in ("acc", "u_avg", "density", "tdot")}
-        numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
-        two = pair_pass(p, grid, box, open_face, 0.8, 15.0, 0.1, 0.5, MPS)
+        for t in (1, min(2, numba.config.NUMBA_NUM_THREADS), 1):
+            numba.set_num_threads(t)
+            out = pair_pass(p, grid, box, open_face, 0.8, 15.0, 0.1, 0.5, wkind)
+            runs.append({k: getattr(out, k)[: p.n].copy() for k in names}
+                        | {"wall_force": np.array(out.wall_force)})
     finally:
         numba.set_num_threads(threads)
-    for name, expected in one.items():
-        assert np.array_equal(getattr(two, name)[: p.n], expected), name
+    for run in runs[1:]:
+        for name, expected in runs[0].items():
+            assert np.array_equal(run[name], expected), name
 
 
 @pytest.mark.parametrize("wkind", [LINEAR, MPS], ids=["linear", "mps"])

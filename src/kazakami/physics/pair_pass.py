@@ -22,6 +22,15 @@ row: the small rows go by columns of fine cells, first the even columns, then th
 and the large rows likewise by slabs of coarse cells; the sums, and so the results, do not
 depend on the number of threads.
 
+**Windows** (issue 27). The small rows of one fine cell (a block) share their candidates: the
+rows of the lines of cells around it, each line one contiguous range of rows, are gathered
+once into small local arrays (x, y, z, r and row, structure of arrays). Each row of the block
+is then tested against the whole window by a branch-free loop that LLVM vectorises (four
+candidates per AVX2 instruction), the mask turned into a compact list without a branch, and
+the terms computed for the pairs on the list only. A large row is a block of its own. The
+partners of a row are visited in row order as before, so the sums are the same bits as the
+per-row scan's (`docs/performance.md`, issue 27).
+
 **Open-face support** (§4.5, SPEC §5 [choice, continuity]): a fluid particle at signed distance
 `d_b` from an open face sees one virtual neighbour at `min(d_b, 0) - 2 r_i c_dis`, with its own
 radius, velocity and temperature. The kernel knows which faces are open, never which rule
