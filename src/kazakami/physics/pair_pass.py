@@ -118,7 +118,9 @@ def _hits(xi, yi, zi, ri, wx, wy, wz, wr, k0, k1, hit, idx):
         dy = yi - wy[k]
         dz = zi - wz[k]
         R = ri + wr[k]
-        hit[k] = dx * dx + dy * dy + dz * dz < R * R
+        # "not >=", as the per-row scan skipped: a NaN distance is a pair (and spreads the NaN
+        # that the step's checks report), never silently dropped
+        hit[k] = not (dx * dx + dy * dy + dz * dz >= R * R)
     m = np.uint64(0)
     for k in range(np.uint64(k0), np.uint64(k1)):
         idx[m] = k
