@@ -45,10 +45,10 @@ def damp_at_faces(position, velocity, temperature, kind, pending, n, box, faces,
             if not faces[f] or (free_rise and f == TOP and temperature[p] > T_a):
                 continue
             a = axis_of(f)
-            if temperature[p] > T_exit and inward(f) * (velocity[p, a] - u_far[a]) < -v_exit:
-                continue
             d_b = distance_to_face(position[p, a], f, box)
             if d_b >= spacing:
+                continue
+            if temperature[p] > T_exit and inward(f) * (velocity[p, a] - u_far[a]) < -v_exit:
                 continue
             velocity[p, a] = u_far[a] + face_impedance_decay(velocity[p, a] - u_far[a], d_b,
                                                              spacing, c_sound, dt)
@@ -58,8 +58,7 @@ class FaceImpedance:
     """The faces that answer, and the constants of their push."""
 
     def __init__(self, faces, box, spacing: float, c_sound: float, wind, free_rise: bool,
-                 T_a: float, T_exit: float = np.inf,
-                 v_exit: float = 0.0):
+                 T_a: float, T_exit: float = np.inf, v_exit: float = 0.0):
         self.faces = np.zeros(6, np.bool_)
         self.faces[list(faces)] = True
         self.box = np.asarray(box, np.float64)
