@@ -13,10 +13,12 @@ import pytest
 
 distributed = pytest.importorskip("distributed")
 
+from frame_checks import assert_same_frames  # noqa: E402
+
 from kazakami import executor as ex  # noqa: E402
 from kazakami.cli import main  # noqa: E402
 from kazakami.io.checkpoint import list_checkpoints  # noqa: E402
-from kazakami.io.frames import list_frames, read_frame  # noqa: E402
+from kazakami.io.frames import list_frames  # noqa: E402
 
 TINY = ["--set", "air.settle=none", "--set", "domain.size=[4.0, 3.0, 4.0]",
         "--set", "explosion[0].position=[2.0, 1.0, 2.0]", "--set", "explosion[0].count=300",
@@ -90,16 +92,6 @@ def cluster(tmp_path_factory):
     finally:
         if c is not None:
             c.close()
-
-
-def _frames_equal(a, b):
-    fa, fb = list_frames(a), list_frames(b)
-    assert len(fa) == len(fb) > 1
-    for x, y in zip(fa, fb):
-        x, y = read_frame(x), read_frame(y)
-        assert x.keys() == y.keys()
-        for key in x:
-            np.testing.assert_array_equal(x[key], y[key], err_msg=f"{key} differs")
 
 
 @pytest.fixture(scope="module")
@@ -184,7 +176,7 @@ def test_a_killed_worker_loses_no_run(cluster, tmp_path):
     assert len(kept) >= 4 and all(p.stat().st_mtime_ns == t for p, t in kept.items())
     reference = tmp_path / "uninterrupted"
     assert main(["run", str(run / "scene.toml"), "-o", str(reference), "-q"]) == 0
-    _frames_equal(run, reference)
+    assert assert_same_frames(run, reference) > 1
 
 
 def test_an_experiment_on_a_cluster(cluster, tmp_path):
@@ -251,7 +243,7 @@ def test_a_local_cluster_gives_the_same_runs(swept, tmp_path):
     assert status == 0, err
     assert "2 runs: 2 new (on workers" in err
     for name in ("c_near=2,seed=1", "c_near=3,seed=1"):
-        _frames_equal(out / "runs" / name, swept[0] / "runs" / name)
+        assert assert_same_frames(out / "runs" / name, swept[0] / "runs" / name) > 1
 
 
 def test_without_the_extra_the_flags_say_what_to_install(monkeypatch, tmp_path, capsys):

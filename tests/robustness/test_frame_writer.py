@@ -5,6 +5,7 @@ import threading
 
 import numpy as np
 import pytest
+from frame_checks import assert_same_frames
 from robustness_helpers import (
     SIGKILL,
     SIGTERM,
@@ -17,7 +18,7 @@ from robustness_helpers import (
 )
 
 from kazakami.io import frames as frames_module
-from kazakami.io.frames import FrameLayout, FrameWriter, list_frames, read_frame
+from kazakami.io.frames import FrameLayout, FrameWriter, read_frame
 
 LONG = (TINY.replace("duration = 0.2", "duration = 1.0", 1)
         .replace("checkpoint_every = 2", "checkpoint_every = 4\nair_every = 3"))
@@ -34,16 +35,6 @@ def _logged_frames(out):
     column = lines[0].split(",").index("time")
     t = float(rows[-1].split(",")[column])
     return list(range(int(np.floor(t * FPS + 1e-9)) + 1))
-
-
-def _same_frames(a, b):
-    fa, fb = list_frames(a), list_frames(b)
-    assert [f.name for f in fa] == [f.name for f in fb]
-    for x, y in zip(fa, fb):
-        p, q = read_frame(x), read_frame(y)
-        assert p.keys() == q.keys()
-        for k in p:
-            np.testing.assert_array_equal(p[k], q[k], err_msg=f"{x.name}: {k}")
 
 
 @pytest.fixture(scope="module")
@@ -68,7 +59,7 @@ def test_a_killed_or_stopped_run_keeps_every_logged_frame_and_resumes_bit_for_bi
         assert abs(float(frame["time"]) - k / FPS) < 1e-9
     code, err = kazakami("run", "--resume", out, "-q")
     assert code == 0, err
-    _same_frames(out, whole_run)
+    assert_same_frames(out, whole_run)
     assert not list(out.rglob("*.tmp*"))
 
 
