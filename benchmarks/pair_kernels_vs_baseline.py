@@ -52,6 +52,8 @@ def main(argv=None) -> int:
     import numba
     import numpy as np
 
+    import kazakami  # noqa: F401  (first: it picks numba's threading layer, OpenMP)
+
     numba.set_num_threads(args.threads)
     sha = resolve(args.baseline)
     base = import_as(baseline_src(sha), f"kazakami_{sha[:8]}")

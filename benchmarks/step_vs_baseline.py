@@ -33,7 +33,7 @@ STAGE_FUNCTIONS = {
     "simulation": ["bin_particles", "pair_pass", "step_limits", "integrate", "complete_inflow",
                    "add_ignition_heating", "after_pairs"],
     "neighbors": ["_cell_keys", "counting_sort"],
-    "physics.pair_pass": ["_zero", "_small_pairs", "_large_pairs", "_finish", "_pack"],
+    "physics.pair_pass": ["_zero", "_small_pairs", "_large_pairs", "_finish"],
     "timestep": ["_maxima"],
 }
 METHODS = ["_emit", "_update_radii", "_particle_terms", "_apply_boundaries"]
