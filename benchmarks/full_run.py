@@ -11,12 +11,15 @@ one.
     python benchmarks/full_run.py demo --duration 0.3
     python benchmarks/full_run.py fig9a-upwind --resolution 0.4 --duration 2 -o /tmp/r --json r.json
     python benchmarks/full_run.py benchmarks/scenes/fig9a_a71bc76.toml --baseline a71bc76
+    python benchmarks/full_run.py benchmarks/scenes/fig9a_a71bc76.toml --baseline a71bc76 \
+        --set-checkout 'boundary.upwind.hot_exit="top"'
 
 With `--baseline COMMIT` the script runs the scene twice per round in subprocesses, once with
 COMMIT's code (its `src/`, extracted beside the checkout: `harness.baseline`) and once with the
 checkout's, alternating which goes first, and prints the ratio of their stepping times (the run
 loop, frames written, the settle excluded), step counts and wall corrections. Each side first
-runs a short `demo` so that numba's cache of its code is warm.
+runs a short `demo` so that numba's cache of its code is warm. `--set-checkout` sets a key on
+the checkout's side only: one the baseline did not have, to hold the physics equal.
 
 A Table 1 run (`fig9a-upwind`, ...) is compared with its own row; a bare domain name (`fig9a`,
 kazakami's defaults) with the row of the paper's upwind run of that domain. The paper timed
@@ -179,12 +182,14 @@ def _child(argv: list[str], src: Path | None, json_path: str | None) -> dict | N
         return json.load(f)
 
 
-def compare(args, argv: list[str]) -> int:
-    """`--baseline`: the scene with the baseline's code and the checkout's, `--rounds` times,
-    alternating which runs first; prints both and their ratio."""
+def compare(args, argv: list[str], checkout_argv: list[str]) -> int:
+    """`--baseline`: the scene with the baseline's code (on `argv`) and the checkout's (on
+    `checkout_argv`), `--rounds` times, alternating which runs first; prints both and their
+    ratio."""
     sha = resolve(args.baseline)
     src = baseline_src(sha)
     sides = {f"baseline {sha[:8]}": src, "checkout": None}
+    side_argv = {f"baseline {sha[:8]}": argv, "checkout": checkout_argv}
     machine = harness.print_header(f"full run against baseline {sha[:8]} ({src}): "
                                    f"{' '.join(argv)}, {args.rounds} round(s)")
     if not args.no_warmup:
@@ -197,7 +202,8 @@ def compare(args, argv: list[str]) -> int:
             order = list(sides) if k % 2 == 0 else list(sides)[::-1]
             for name in order:
                 print(f"\n--- round {k + 1}: {name}", flush=True)
-                r = _child(argv, sides[name], str(Path(tmp) / f"{k}-{len(results[name])}.json"))
+                r = _child(side_argv[name], sides[name],
+                           str(Path(tmp) / f"{k}-{len(results[name])}.json"))
                 if r is None:
                     print(f"full_run: error: the {name} run failed", file=sys.stderr)
                     return FAILURE
@@ -222,6 +228,7 @@ def compare(args, argv: list[str]) -> int:
           f"steps, checkout / baseline: {steps:.4f}")
     harness.print_footer(machine, children=True)
     harness.write_json(args.json, {"baseline": sha, "rounds": args.rounds, "argv": argv,
+                                   "checkout_argv": checkout_argv,
                                    "ratio_stepping": ratio, "ratio_in_step": in_step,
                                    "steps_ratio": steps, "runs": results, "machine": machine})
     return 0
@@ -243,6 +250,9 @@ def main(argv=None) -> int:
     ap.add_argument("--json", metavar="PATH", help="also write the figures as JSON ('-': stdout)")
     ap.add_argument("--baseline", metavar="COMMIT",
                     help="also run COMMIT's code beside the checkout's and print the ratio")
+    ap.add_argument("--set-checkout", action="append", default=[], metavar="KEY=TOML",
+                    help="with --baseline: a --set for the checkout's side only (a key the "
+                         "baseline lacks, to give both sides the same physics)")
     ap.add_argument("--rounds", type=int, default=1,
                     help="with --baseline: runs of each, alternating which goes first")
     ap.add_argument("--no-warmup", action="store_true",
@@ -259,7 +269,12 @@ def main(argv=None) -> int:
                 child += [flag, str(value)]
         for kv in args.set:
             child += ["--set", kv]
-        return compare(args, child)
+        checkout_child = child + [a for kv in args.set_checkout for a in ("--set", kv)]
+        return compare(args, child, checkout_child)
+    if args.set_checkout:
+        print("full_run: error: --set-checkout needs --baseline (else use --set)",
+              file=sys.stderr)
+        return BAD_INPUT
 
     from kazakami.cli import _load  # the scene exactly as `kazakami run` loads it
     from kazakami.io.output_folder import OutputFolderError, holds_run
