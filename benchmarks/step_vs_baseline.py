@@ -12,6 +12,11 @@ calls are wrapped by timers (each package's own, found by name), for the stages.
 
     python benchmarks/step_vs_baseline.py /tmp/perf_state/fig9a_1s --baseline a71bc76
     python benchmarks/step_vs_baseline.py RUN --baseline a71bc76 --threads 1,2 --steps 4
+
+RUN's `scene.toml` is read by both sides, so a baseline older than one of its keys needs RUN
+made by the baseline's code (`PYTHONPATH=/tmp/kazakami-baseline-<sha>/src python -m kazakami
+run ...`), and `--set-checkout KEY=TOML` then gives the checkout's side a key the baseline
+lacks: for `a71bc76`, `--set-checkout 'boundary.upwind.hot_exit="top"'` (its behaviour).
 """
 
 from __future__ import annotations
@@ -64,11 +69,11 @@ def instrument(pkg, timer: StageTimer) -> None:
         timer.patch(particles, n, f"particles.{n}")
 
 
-def build(pkg, run: Path):
+def build(pkg, run: Path, overrides=()):
     loader = importlib.import_module(f"{pkg.__name__}.scene.loader")
     ckpt = importlib.import_module(f"{pkg.__name__}.io.checkpoint")
     simulation = importlib.import_module(f"{pkg.__name__}.simulation")
-    scene = loader.load_scene(run / "scene.toml")
+    scene = loader.load_scene(run / "scene.toml", overrides)
     path = ckpt.list_checkpoints(run)[-1]
     return simulation.Simulation.from_checkpoint(scene, path), path
 
@@ -95,6 +100,9 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, default=6, help="measured steps per side")
     ap.add_argument("--warmup", type=int, default=1)
     ap.add_argument("--threads", default="2", help="numba thread counts, e.g. 1,2")
+    ap.add_argument("--set-checkout", action="append", default=[], metavar="KEY=TOML",
+                    help="a scene key for the checkout's (or --new's) side only: one the "
+                         "baseline lacks, to give both sides the same physics")
     ap.add_argument("--json", metavar="PATH")
     args = ap.parse_args(argv)
 
@@ -116,7 +124,7 @@ def main(argv=None) -> int:
         timer = StageTimer()
         instrument(pkg, timer)
         for t in threads:
-            sim, path = build(pkg, args.run)
+            sim, path = build(pkg, args.run, args.set_checkout if pkg is kazakami else ())
             for n in METHODS:
                 timer.patch(sim, n, f"sim.{n}")
             sides[(name, t)] = {"sim": sim, "timer": timer, "steps": []}
