@@ -40,8 +40,9 @@ fresh()
 bpy.ops.wm.usd_import(filepath=config["usd"])
 usd = {"objects": sorted(o.name for o in bpy.data.objects if o.type == "POINTCLOUD"),
        "frame_start": bpy.context.scene.frame_start, "frame_end": bpy.context.scene.frame_end,
-       "frames": {}}
+       "frames": {}, "scale": {}}
 for obj in (o for o in bpy.data.objects if o.type == "POINTCLOUD"):
+    usd["scale"][obj.name] = list(obj.matrix_world.to_scale())
     usd["frames"][obj.name] = {}
     for frame in config["frames"]:
         bpy.context.scene.frame_set(frame)

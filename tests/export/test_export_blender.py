@@ -47,6 +47,8 @@ def test_blender_imports_the_usd_points_of_every_frame(blender):
     seen, frames, _ = blender
     usd = seen["usd"]
     assert usd["objects"] == ["air", "flames"]
+    # a stage in metres is imported at scale 1 (without metersPerUnit, Blender scales by 0.01)
+    assert usd["scale"] == {"air": pytest.approx([1, 1, 1]), "flames": pytest.approx([1, 1, 1])}
     assert (usd["frame_start"], usd["frame_end"]) == (min(frames), max(frames))
     held = None
     for number, frame in sorted(frames.items()):

@@ -32,6 +32,14 @@ def test_every_frame_of_each_format_is_written(run_dir, exported):
         assert not [p for p in folder.iterdir() if ".tmp" in p.name]  # atomic writes
 
 
+def test_the_usd_stage_is_y_up_in_metres(exported):
+    from pxr import Usd, UsdGeom
+
+    stage = Usd.Stage.Open(str(exported["usd"][0]))
+    assert UsdGeom.GetStageUpAxis(stage) == UsdGeom.Tokens.y
+    assert UsdGeom.GetStageMetersPerUnit(stage) == 1.0  # unset, USD reads 0.01: centimetres
+
+
 def test_cli_writes_the_chosen_frames_and_prints_lines_not_carriage_returns(run_dir, tmp_path):
     result = kazakami("export", str(run_dir), "--format", "ply", "--frames", "1:3",
                       "-o", str(tmp_path))

@@ -34,6 +34,8 @@ def write_usd(run: RunFrames, out_dir: Path, progress: bool = True) -> list[Path
 
     stage = Usd.Stage.CreateInMemory()
     UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.y)
+    # the model's lengths are metres (g = 9.8); a stage without it reads as centimetres
+    UsdGeom.SetStageMetersPerUnit(stage, UsdGeom.LinearUnits.meters)
     stage.SetDefaultPrim(UsdGeom.Xform.Define(stage, ROOT).GetPrim())
     stage.SetTimeCodesPerSecond(run.fps)
     stage.SetFramesPerSecond(run.fps)
