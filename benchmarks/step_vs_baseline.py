@@ -14,9 +14,10 @@ calls are wrapped by timers (each package's own, found by name), for the stages.
     python benchmarks/step_vs_baseline.py RUN --baseline a71bc76 --threads 1,2 --steps 4
 
 RUN's `scene.toml` is read by both sides, so a baseline older than one of its keys needs RUN
-made by the baseline's code (`PYTHONPATH=/tmp/kazakami-baseline-<sha>/src python -m kazakami
-run ...`), and `--set-checkout KEY=TOML` then gives the checkout's side a key the baseline
-lacks: for `a71bc76`, `--set-checkout 'boundary.upwind.hot_exit="top"'` (its behaviour).
+made by the baseline's code (`PYTHONPATH=/tmp/kazakami-baseline-<sha>/src python -m
+kazakami.cli run ...`), and `--set-checkout KEY=TOML` then gives the checkout's side a key
+the baseline lacks: for `a71bc76`, `--set-checkout 'boundary.upwind.hot_exit="top"'` (its
+behaviour).
 """
 
 from __future__ import annotations
