@@ -1,15 +1,18 @@
 """Issue 13's failure modes on a small box: a lateral explosion (600 flames at 10 toward x+,
 no buoyancy) in a 12 x 5 x 6 box with upwind inflow on every open face, 3 s.
 
-In a domain whose faces are far away (docs/reproduction.md: the far-boundary reference) the
-cloud stops once the push is over, the air around it comes to rest and almost no flame leaves.
-The default rule keeps that: its face impedance answers the push as the outside air would.
-"smoothed" turns the box into a wind tunnel that blows the flames out, and the paper's rule
-drifts the whole atmosphere and carries the cloud with it (measured at 3 s, with frames between
-steps, commit `28ec4ae`: air drift 0.08, 0.32 and 3.18; flames left 600, 529 and 582 of
-600; flame front p90 4.4, 5.1 and 8.7; air count from 1 s at least 0.91, 0.86 and 0.96 of the
-initial. With steps landing on frames the paper's rule had blown out 107 flames, and `farfield`
-had kept 0.94 of the air: the upwind rules inject per step, so they depend on the step)."""
+In a domain whose faces are far away the cloud stops once the push is over, the air around it
+comes to rest, almost no flame leaves, and the hot cloud's expansion pushes some air out of the
+box's region: `python studies/small_box_reference.py --seed S` (the same source in a 36 x 10 x
+18 box with outflow faces) gives, for seeds 1 and 2, the region's air at least 0.885 and 0.886
+of its start after the first second, drift +0.020 and +0.018, all 600 flames in it, front p90
+4.51 and 4.55. The default rule keeps that: its face impedance answers the push as the outside
+air would. "smoothed" turns the box into a wind tunnel that blows the flames out, and the
+paper's rule drifts the whole atmosphere and carries the cloud with it (measured at 3 s at
+`e7724f0` with the factor 1 set: fill 0.885, 0.856 and 0.963; drift +0.06, +0.32 and +3.07;
+flames left 600, 526 and 570; front p90 4.33, 5.08 and 8.83). At the factor 10 of before
+the box stays fuller than the far box's region (fill 0.909, drift +0.09, front 4.44): the
+face holds its air in."""
 
 import numpy as np
 import pytest
@@ -54,8 +57,9 @@ def test_no_drift(runs):
 
 @pytest.mark.slow
 def test_no_stall_the_box_stays_full_and_the_cloud_is_not_pushed_back(runs):
-    assert runs["farfield"]["fill"] > 0.9  # after the first second
-    assert runs["smoothed"]["fill"] < 0.9
+    # after the first second; the far box's region: 0.885 (seeds 1, 2: 0.885, 0.886)
+    assert abs(runs["farfield"]["fill"] - 0.885) < 0.015
+    assert runs["smoothed"]["fill"] < 0.87
     assert runs["farfield"]["front"] > SOURCE_X + RADIUS
 
 

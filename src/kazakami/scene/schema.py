@@ -187,7 +187,7 @@ SETTINGS = {
 SMOOTHED_EXCLUSION = 0.95  # measured: see docs/history/upwind.md
 SMOOTHED_CAP = 1.1  # a safety net: the rule itself held 1.03-1.07 (docs/history/upwind.md)
 FARFIELD_CAP = 1.05  # a diagonal wind fills the crystal to 1.076 in its first second otherwise
-FARFIELD_IMPEDANCE = 10.0  # measured against the far-boundary reference (docs/history/upwind.md)
+FARFIELD_IMPEDANCE = 1.0  # the outside air's own rho c (docs/history/upwind.md, issue 25)
 
 
 class Upwind(_Table):
@@ -203,7 +203,7 @@ class Upwind(_Table):
     # for "smoothed"
     cap: Annotated[float, Field(ge=1, le=1.5)] | None = None
     # the outside air's resistance at the faces in units of its acoustic impedance rho c;
-    # default 10 for "farfield", 0 (none) for the others (kazakami.boundaries.impedance)
+    # default 1 for "farfield", 0 (none) for the others (kazakami.boundaries.impedance)
     impedance: NonNegative | None = None
     # where the impedance leaves hot gas alone: "top", rising through y+ under buoyancy;
     # "any" (default), also leaving through any face faster than v_min
